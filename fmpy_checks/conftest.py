@@ -183,3 +183,26 @@ def simulate_with_derivatives(unzipdir, model_description):
         return np.array(rows, dtype=dtype)
 
     return run
+
+
+# --- long validation variants (issue 4): skipped unless pytest runs with --long -----------------
+def pytest_addoption(parser):
+    parser.addoption(
+        "--long",
+        action="store_true",
+        default=False,
+        help="also run the long validation variants (scripts/validate_full.sh)",
+    )
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "long: long validation variant, run only with --long")
+
+
+def pytest_collection_modifyitems(config, items):
+    if config.getoption("--long"):
+        return
+    skip = pytest.mark.skip(reason="long variant: run with --long (scripts/validate_full.sh)")
+    for item in items:
+        if "long" in item.keywords:
+            item.add_marker(skip)
