@@ -306,6 +306,7 @@ fn defaults_are_applied() {
     let t = s.tube.as_ref().unwrap();
     assert_eq!(t.wall_damping, 0.0);
     assert_eq!(t.contact_points, ContactPoints::NodesAndMidpoints);
+    assert_eq!(t.mouth_length, t.inner_radius);
     // contact
     assert_eq!(s.contact.mu, 0.0);
     assert_eq!(s.contact.c_v, 1e3);
@@ -823,6 +824,25 @@ fn tube_wall_damping_must_be_non_negative() {
     let mut v = base_json();
     set(&mut v, "/tube/wall_damping", json!(0.0));
     ok(&v);
+}
+
+#[test]
+fn tube_mouth_length_must_be_non_negative_and_fit_twice_in_the_tube() {
+    expect_json_invalid(
+        "/tube/mouth_length",
+        json!(-1e-3),
+        "tube.mouth_length",
+        &[">= 0", "got -0.001"],
+    );
+    expect_json_invalid(
+        "/tube/mouth_length",
+        json!(0.4),
+        "tube.mouth_length",
+        &["shorter than the tube"],
+    );
+    let mut v = base_json();
+    set(&mut v, "/tube/mouth_length", json!(0.0));
+    assert_eq!(ok(&v).tube.unwrap().mouth_length, 0.0);
 }
 
 #[test]

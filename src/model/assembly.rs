@@ -341,6 +341,8 @@ impl WireModel {
                 mu: scene.contact.mu,
                 c_v: scene.contact.c_v,
                 r_o: w.radius,
+                mouth_length: t.mouth_length,
+                tube_length: t.centerline.length(),
             };
             let mut sites = Vec::new();
             match t.contact_points {

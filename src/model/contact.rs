@@ -42,6 +42,10 @@ pub struct ContactLaw {
     pub c_v: f64,
     /// Wire radius r_o [m].
     pub r_o: f64,
+    /// Mouth length ℓ_m [m] at each tube end (0: sharp ends), see [`ContactLaw::mouth_factor`].
+    pub mouth_length: f64,
+    /// Tube length L [m] (arc length of the centerline).
+    pub tube_length: f64,
 }
 
 /// Load at one contact point and the quantities the outputs need.
@@ -115,6 +119,33 @@ impl ContactLaw {
         }
     }
 
+    /// The rounded mouths: the factor w(s) ∈ [0, 1] on the contact load of a point whose base point
+    /// is at arc length s [m]: smoothstep(d/ℓ_m) = u²(3 − 2u), u = d/ℓ_m, with d = min(s, L − s) the
+    /// distance to the nearer tube end; 1 deeper than ℓ_m inside. C¹ in s, so a point crossing an
+    /// end (the wire entering the tube while pressed against the wall) meets a load that grows
+    /// continuously instead of a jump of k(b − a)(ξ − ½) that no step size resolves.
+    #[inline]
+    pub fn mouth_factor<T: RealField + Copy>(&self, s: T) -> T {
+        let one = T::one();
+        if self.mouth_length <= 0.0 {
+            return one;
+        }
+        let half: T = c(0.5 * self.tube_length);
+        let d = if s < half {
+            s
+        } else {
+            c::<T>(self.tube_length) - s
+        };
+        if d <= T::zero() {
+            T::zero()
+        } else if d >= c(self.mouth_length) {
+            one
+        } else {
+            let u = d / c::<T>(self.mouth_length);
+            u * u * (c::<T>(3.0) - u * c::<T>(2.0))
+        }
+    }
+
     /// The load at a point P_o with velocity v_o and angular velocity ω_o, given the f64 projection
     /// of P_o's value onto the centerline. Returns None when the point is in the no-contact region.
     pub fn load<T: RealField + Copy>(
@@ -138,6 +169,7 @@ impl ContactLaw {
         let denom = 1.0 - d0.dot(&proj.curvature);
         let dp = p_o - p_o_value.map(c::<T>);
         let ds = t0.dot(&dp) / c::<T>(denom);
+        let mouth = self.mouth_factor(c::<T>(proj.s) + ds);
         let pc = pc0 + t0 * ds;
         let t = t0 + kappa * ds;
         let d = p_o - pc;
@@ -145,7 +177,7 @@ impl ContactLaw {
         let e1 = d / x_n;
         let v = v_o + omega_o.cross(&e1) * c::<T>(self.r_o);
         let v_n = v.dot(&e1);
-        let f_n = self.normal_force(x_n, v_n) * c::<T>(weight);
+        let f_n = self.normal_force(x_n, v_n) * mouth * c::<T>(weight);
         // Sliding velocity in the tangent plane, spanned by e₂ = t and e₃ = e₁ × e₂.
         let e3 = e1.cross(&t);
         let v_t = t * v.dot(&t) + e3 * v.dot(&e3);
@@ -181,6 +213,8 @@ mod tests {
             mu: 0.2,
             c_v: 1e3,
             r_o: 0.25e-3,
+            mouth_length: 0.0,
+            tube_length: 1.0,
         }
     }
 
@@ -205,6 +239,33 @@ mod tests {
         // Leaving the wall fast: damping would pull, the law clamps to zero.
         let f: f64 = l.normal_force(l.a + 0.1e-3, -10.0);
         assert_eq!(f, 0.0);
+    }
+
+    #[test]
+    fn mouth_factor_is_c1_zero_at_the_ends_and_one_inside() {
+        let l = ContactLaw {
+            mouth_length: 2e-3,
+            tube_length: 0.5,
+            ..law()
+        };
+        assert_eq!(l.mouth_factor(0.0), 0.0);
+        assert_eq!(l.mouth_factor(0.5), 0.0);
+        assert_eq!(l.mouth_factor(0.25), 1.0);
+        assert_eq!(l.mouth_factor(2e-3), 1.0);
+        assert!((l.mouth_factor(1e-3f64) - 0.5).abs() < 1e-15);
+        assert!((l.mouth_factor(0.5f64 - 1e-3) - 0.5).abs() < 1e-12);
+        // C¹ at both ends of the ramp: the one-sided slopes agree.
+        let h = 1e-9;
+        for s in [0.0f64, 2e-3, 0.5 - 2e-3] {
+            let lo: f64 = (l.mouth_factor(s) - l.mouth_factor(s - h)) / h;
+            let hi: f64 = (l.mouth_factor(s + h) - l.mouth_factor(s)) / h;
+            assert!(
+                (lo - hi).abs() < 1e-3,
+                "slope jumps at s = {s}: {lo} vs {hi}"
+            );
+        }
+        // Sharp ends when ℓ_m = 0.
+        assert_eq!(law().mouth_factor(0.0), 1.0);
     }
 
     #[test]

@@ -143,6 +143,12 @@ pub struct TubeSpec {
     /// Contact evaluation points. Default `nodes_and_midpoints`.
     #[serde(default)]
     pub contact_points: ContactPointsSpec,
+    /// Length ℓ_m \[m\] ≥ 0 of the rounded mouth at each tube end: the contact load of a point at
+    /// arc length s is scaled by smoothstep(s/ℓ_m) near the entry and smoothstep((L − s)/ℓ_m) near
+    /// the exit, so that a point crossing an end feels a load that grows continuously (C¹) instead
+    /// of jumping. 0: sharp ends. Default: `inner_radius`.
+    #[serde(default)]
+    pub mouth_length: Option<f64>,
     /// Centerline, starting at the origin with tangent +X. Required, non-empty.
     pub segments: Vec<SegmentSpec>,
 }

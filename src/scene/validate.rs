@@ -446,6 +446,10 @@ fn validate_tube(t: &TubeSpec, wire_radius: f64) -> Result<TubeParams> {
     let transition = positive("tube.transition", t.transition)?;
     let k = positive("tube.wall_stiffness", t.wall_stiffness)?;
     let c_w = non_negative("tube.wall_damping", t.wall_damping)?;
+    let mouth_length = match t.mouth_length {
+        Some(l) => non_negative("tube.mouth_length", l)?,
+        None => r_a,
+    };
     if wire_radius >= r_a {
         return Err(SceneError::invalid(
             "wire.diameter",
@@ -474,6 +478,17 @@ fn validate_tube(t: &TubeSpec, wire_radius: f64) -> Result<TubeParams> {
         SceneError::invalid(field, message)
     })?;
     let r_b = r_a + transition;
+    if 2.0 * mouth_length >= centerline.length() {
+        return Err(SceneError::invalid(
+            "tube.mouth_length",
+            format!(
+                "tube.mouth_length {}: the two mouths (2 × {}) must be shorter than the tube ({})",
+                mm(mouth_length),
+                mm(mouth_length),
+                mm(centerline.length())
+            ),
+        ));
+    }
     for k_seg in 0..t.segments.len() {
         let r = centerline.segment_min_radius(k_seg);
         if r.is_nan() || r <= r_b {
@@ -496,6 +511,7 @@ fn validate_tube(t: &TubeSpec, wire_radius: f64) -> Result<TubeParams> {
         transition,
         wall_stiffness: k,
         wall_damping: c_w,
+        mouth_length,
         contact_points: match t.contact_points {
             ContactPointsSpec::NodesAndMidpoints => ContactPoints::NodesAndMidpoints,
             ContactPointsSpec::Nodes => ContactPoints::Nodes,

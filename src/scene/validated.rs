@@ -67,6 +67,8 @@ pub struct TubeParams {
     /// c_w: N·s/m² or N·s/m, as `wall_stiffness`.
     pub wall_damping: f64,
     pub contact_points: ContactPoints,
+    /// ℓ_m [m] ≥ 0: length of the smoothed mouth at each end (0: sharp ends).
+    pub mouth_length: f64,
 }
 
 /// Friction law of Eq. 4.17.
