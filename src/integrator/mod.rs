@@ -55,6 +55,8 @@ pub struct IntegratorStats {
     pub load_evaluations: u64,
     pub tangent_evaluations: u64,
     pub factorizations: u64,
+    /// Newton iterations whose correction the system's step limit shortened.
+    pub limited_iterations: u64,
 }
 
 /// Why an integration stopped.

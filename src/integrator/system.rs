@@ -83,6 +83,12 @@ pub trait MechanicalSystem {
     /// Instants in (t0, t1] where the loads are not smooth in time (prescribed-motion kinks); the
     /// integrator ends a step exactly on each.
     fn breakpoints(&self, _t0: f64, _t1: f64, _out: &mut Vec<f64>) {}
+    /// Largest fraction α ∈ (0, 1] of a Newton correction (δv, δω) of the free nodes' velocities
+    /// that the system trusts its last load evaluation's linearisation for (e.g. a trust region on
+    /// regularised friction); the integrator scales the correction by α. Default 1.
+    fn newton_step_limit(&self, _dv: &[Vector3<f64>], _dw: &[Vector3<f64>]) -> f64 {
+        1.0
+    }
     /// Called after each accepted step with the new state (e.g. to update caches).
     fn accept_step(&mut self, _t: f64, _s: &NodeStates) {}
     /// Lengths of the distance constraints |x_k − x_{k−1}| = l_k between consecutive nodes (node

@@ -36,6 +36,9 @@ const W: f64 = SQRT2 / 4.0;
 const E1: f64 = W - (1.0 - W) / 3.0;
 const E2: f64 = W - (3.0 * W + 1.0) / 3.0;
 const E3: f64 = D - D / 3.0;
+/// Newton iterations per stage whose correction the system may shorten (its trust region), on
+/// top of `max_newton_iterations`.
+const MAX_LIMITED_ITERATIONS: usize = 12;
 
 /// Accelerations of all free nodes at one stage, with the stage's velocities and chart coordinates.
 #[derive(Debug, Clone)]
@@ -87,6 +90,9 @@ pub struct TrBdf2 {
     f: Vec<Vector3<f64>>,
     tau: Vec<Vector3<f64>>,
     rhs: Vec<f64>,
+    /// Velocity corrections hd·δa, hd·δα of one Newton iteration (for the system's step limit).
+    dv: Vec<Vector3<f64>>,
+    dw: Vec<Vector3<f64>>,
     s1: Stage,
     s2: Stage,
     s3: Stage,
@@ -120,6 +126,8 @@ impl TrBdf2 {
             f: vec![Vector3::zeros(); n_nodes],
             tau: vec![Vector3::zeros(); n_nodes],
             rhs: vec![0.0; 7 * n_nodes],
+            dv: vec![Vector3::zeros(); n_nodes],
+            dw: vec![Vector3::zeros(); n_nodes],
             s1: Stage::new(n_nodes),
             s2: Stage::new(n_nodes),
             s3: Stage::new(n_nodes),
@@ -396,6 +404,7 @@ impl TrBdf2 {
         let max_it = self.params.max_newton_iterations;
         let mut prev_norm = f64::INFINITY;
         let mut refreshed = false;
+        let mut limited_steps = 0;
         let mut it = 0;
         while it < max_it {
             it += 1;
@@ -498,6 +507,24 @@ impl TrBdf2 {
                 return Ok(false);
             }
             self.lu.solve_in_place(&mut self.rhs);
+            // The system's trust region (regularised friction): scale the whole correction.
+            for i in 0..n {
+                self.dv[i] =
+                    Vector3::new(self.rhs[7 * i], self.rhs[7 * i + 1], self.rhs[7 * i + 2]) * hd;
+                self.dw[i] = Vector3::new(
+                    self.rhs[7 * i + 3],
+                    self.rhs[7 * i + 4],
+                    self.rhs[7 * i + 5],
+                ) * hd;
+            }
+            let alpha = sys.newton_step_limit(&self.dv, &self.dw);
+            let limited = alpha < 1.0;
+            if limited {
+                self.stats.limited_iterations += 1;
+                for z in self.rhs.iter_mut() {
+                    *z *= alpha;
+                }
+            }
             // Size of the correction in state terms: Δv = hd·Δa, Δx = (hd)²·Δa, weighted.
             let mut acc = 0.0;
             let sc = self.scales;
@@ -527,6 +554,20 @@ impl TrBdf2 {
             let norm = (acc / (12.0 * n as f64)).sqrt();
             if !norm.is_finite() {
                 return Ok(false);
+            }
+            if limited {
+                // A shortened step is no Newton step: no convergence or rate test; it does not
+                // count against the iteration budget, up to its own budget.
+                limited_steps += 1;
+                if limited_steps > MAX_LIMITED_ITERATIONS {
+                    return Ok(false);
+                }
+                // The iterate moved to where the old tangents are wrong (that is why the step was
+                // cut): refresh them there.
+                it -= 1;
+                prev_norm = f64::INFINITY;
+                self.tangents_valid = false;
+                continue;
             }
             if norm < 0.05
                 || (it > 1

@@ -139,6 +139,9 @@ pub struct WireModel {
     node_inertia: Vec<Vector3<f64>>,
     tube: Option<TubeContact>,
     hints: Vec<Option<ProjectionHint>>,
+    /// Per contact site, from the last f64 load evaluation: (v_t, e₁) of a point in contact with
+    /// friction, for [`ContactLaw::slip_step_limit`]; None when not in contact or frictionless.
+    slips: Vec<Option<(Vector3<f64>, Vector3<f64>)>>,
     tip_spring: Option<TipSpringLoad>,
     gravity: Vector3<f64>,
     /// Unwrapped tip rotation about the exit tangent, updated at every accepted step.
@@ -389,6 +392,7 @@ impl WireModel {
             node_inertia,
             tube,
             hints: vec![None; n_sites],
+            slips: vec![None; n_sites],
             tip_spring,
             gravity: scene.gravity,
             tip_load: (Vector3::zeros(), Vector3::zeros()),
@@ -537,6 +541,7 @@ impl WireModel {
                         (xm, vm, wm)
                     }
                 };
+                self.slips[k] = None;
                 let Some(proj) = tube.centerline.project(&xo, self.hints[k]) else {
                     self.hints[k] = None;
                     continue;
@@ -547,6 +552,9 @@ impl WireModel {
                 };
                 if cl.f_n < 0.0 {
                     summary.count += 1;
+                    if tube.law.mu > 0.0 {
+                        self.slips[k] = Some((cl.slip, cl.e1));
+                    }
                 }
                 let fmag = cl.force.norm();
                 summary.max_force = summary.max_force.max(fmag);
@@ -711,6 +719,45 @@ impl WireModel {
 impl MechanicalSystem for WireModel {
     fn n_nodes(&self) -> usize {
         self.elements.len()
+    }
+    fn newton_step_limit(&self, dv: &[Vector3<f64>], dw: &[Vector3<f64>]) -> f64 {
+        let Some(tube) = &self.tube else {
+            return 1.0;
+        };
+        // Node 0 is prescribed: its correction is zero.
+        let node = |i: usize| {
+            if i == 0 {
+                (Vector3::zeros(), Vector3::zeros())
+            } else {
+                (dv[i - 1], dw[i - 1])
+            }
+        };
+        let mut alpha: f64 = 1.0;
+        for (k, &(site, _)) in tube.sites.iter().enumerate() {
+            let Some((slip, e1)) = self.slips[k] else {
+                continue;
+            };
+            // The midpoint's rates are linear in its nodes' (at the last evaluated directors).
+            let (d_v, d_w) = match site {
+                ContactSite::Node(i) => node(i),
+                ContactSite::Midpoint(e) => {
+                    let (p, q) = (node(e), node(e + 1));
+                    midpoint_rates(
+                        self.elements[e].l0,
+                        &self.all.r[e],
+                        &self.all.r[e + 1],
+                        &p.0,
+                        &p.1,
+                        &q.0,
+                        &q.1,
+                    )
+                }
+            };
+            let d = d_v + d_w.cross(&e1) * tube.law.r_o;
+            let d_t = d - e1 * e1.dot(&d);
+            alpha = alpha.min(tube.law.slip_step_limit(&slip, &d_t));
+        }
+        alpha
     }
     fn mass(&self, i: usize) -> f64 {
         self.node_mass[i + 1]

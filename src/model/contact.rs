@@ -61,6 +61,8 @@ pub struct ContactLoad<T: RealField + Copy> {
     pub f_n: T,
     /// Power dissipated by friction [W] (weighted, ≥ 0).
     pub friction_power: T,
+    /// Sliding velocity v_t of the contact point in the tangent plane [m/s].
+    pub slip: Vector3<T>,
 }
 
 /// tanh(x) through exp(−2|x|), which stays finite for dual numbers at large |x| (num-dual's tanh
@@ -116,6 +118,49 @@ impl ContactLaw {
             T::zero()
         } else {
             f
+        }
+    }
+
+    /// Largest fraction α ∈ (0, 1] of a Newton correction δv_t of the sliding velocity that keeps
+    /// the friction law's linearisation trustworthy (a trust region in the argument x = c_v·v_t of
+    /// tanh, which is linear only for |x| ≲ 1 and flat beyond |x| ≈ 3):
+    /// - from inside the transition (|x| ≤ 3) the step may leave it, but not beyond |x| = 6: the
+    ///   flat tangent found there then takes the iterate on into sliding;
+    /// - from sliding (|x| > 3), a step that would cross the transition to sliding the other way
+    ///   (reversal) stops at its closest approach to x = 0, where the tangent is steep and right.
+    ///   (Also limiting turns of a sliding v_t to |δx| ≤ |x| was tried: 4× more tangent
+    ///   evaluations on the chapter-5 scene, no gain on rotation.)
+    ///
+    /// Without it, Newton on a stage whose sliding reverses (the rotation scenes) overshoots across
+    /// the narrow transition and diverges with exact tangents, or stagnates with stale ones.
+    pub fn slip_step_limit(&self, slip: &Vector3<f64>, delta: &Vector3<f64>) -> f64 {
+        const R: f64 = 3.0;
+        let x = slip * self.c_v;
+        let dx = delta * self.c_v;
+        let x1 = x + dx;
+        if x1.norm() <= R {
+            return 1.0;
+        }
+        let dd = dx.norm_squared();
+        if dd == 0.0 {
+            return 1.0;
+        }
+        if x.norm() <= R {
+            let r2 = 2.0 * R;
+            if x1.norm() <= r2 {
+                return 1.0;
+            }
+            // |x + α dx| = 2R, the root in (0, 1).
+            let b = x.dot(&dx);
+            let cc = x.norm_squared() - r2 * r2;
+            let disc = (b * b - dd * cc).max(0.0);
+            return ((-b + disc.sqrt()) / dd).clamp(0.0, 1.0);
+        }
+        let a_star = -x.dot(&dx) / dd;
+        if a_star > 0.0 && a_star < 1.0 && (x + dx * a_star).norm() <= R {
+            a_star
+        } else {
+            1.0
         }
     }
 
@@ -196,6 +241,7 @@ impl ContactLaw {
             e1,
             f_n,
             friction_power,
+            slip: v_t,
         })
     }
 }
@@ -266,6 +312,24 @@ mod tests {
         }
         // Sharp ends when ℓ_m = 0.
         assert_eq!(law().mouth_factor(0.0), 1.0);
+    }
+
+    #[test]
+    fn slip_step_limit_stops_a_reversal_in_the_transition_and_keeps_small_steps() {
+        let l = law(); // c_v = 1e3 s/m: x = 3 at 3 mm/s
+        let t = Vector3::new(0.0, 0.0, 1.0);
+        // Small correction, any regime: full step.
+        assert_eq!(l.slip_step_limit(&(t * 0.02), &(t * -1e-3)), 1.0);
+        assert_eq!(l.slip_step_limit(&(t * 1e-4), &(t * 1e-3)), 1.0);
+        // Sliding at x = 20 reversed to x = −20: stop at the closest approach, x = 0.
+        let a = l.slip_step_limit(&(t * 0.02), &(t * -0.04));
+        assert!((a - 0.5).abs() < 1e-12, "{a}");
+        // Reversal that passes x = 0 at a distance above 3: allowed.
+        let side = Vector3::new(0.0, 0.01, 0.0);
+        assert_eq!(l.slip_step_limit(&(t * 0.02 + side), &(t * -0.04)), 1.0);
+        // From the transition (x = 1) out to x = 50: stopped at |x| = 6.
+        let a = l.slip_step_limit(&(t * 1e-3), &(t * 0.049));
+        assert!(((1e-3 + a * 0.049) * 1e3 - 6.0).abs() < 1e-9, "{a}");
     }
 
     #[test]
