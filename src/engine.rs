@@ -14,7 +14,7 @@ use crate::integrator::{
 };
 use crate::linalg::{BlockTridiagonal, BlockTridiagonalLu};
 use crate::math::{exp_so3, orthonormalize};
-use crate::model::{MotionSource, WireModel};
+use crate::model::{BroadPhaseAnchor, MotionSource, WireModel};
 use crate::outputs::{LoadCells, Outputs};
 use crate::scene::{Method, ValidatedScene};
 use nalgebra::{Matrix3, Vector3};
@@ -46,10 +46,12 @@ pub struct Snapshot {
     theta_out: f64,
     twist_prev: f64,
     hints: Vec<Option<ProjectionHint>>,
+    /// Broad-phase anchors of the contact sites (see [`crate::model::BroadPhaseAnchor`]).
+    anchors: Vec<Option<BroadPhaseAnchor>>,
 }
 
 /// Version tag of [`Snapshot::to_bytes`]; bumped whenever the layout changes.
-pub const SNAPSHOT_VERSION: u32 = 1;
+pub const SNAPSHOT_VERSION: u32 = 2;
 const SNAPSHOT_MAGIC: &[u8; 4] = b"IITS";
 
 impl Snapshot {
@@ -78,6 +80,12 @@ impl Snapshot {
                 None => f.extend([0.0, 0.0, 0.0]),
             }
         }
+        for a in &self.anchors {
+            match a {
+                Some(a) => f.extend([1.0, a.position.x, a.position.y, a.position.z, a.distance]),
+                None => f.extend([0.0; 5]),
+            }
+        }
         let mut out = Vec::with_capacity(16 + 8 * f.len());
         out.extend_from_slice(SNAPSHOT_MAGIC);
         out.extend_from_slice(&SNAPSHOT_VERSION.to_le_bytes());
@@ -103,7 +111,8 @@ impl Snapshot {
             ));
         }
         let (n, nl, nh) = (word(1) as usize, word(2) as usize, word(3) as usize);
-        let count = 6 + 18 * n + nl + 3 * nh;
+        // One broad-phase anchor per contact site, as many as hints.
+        let count = 6 + 18 * n + nl + 8 * nh;
         if bytes.len() != 20 + 8 * count {
             return Err(format!(
                 "serialized state has {} bytes, expected {}",
@@ -138,6 +147,15 @@ impl Snapshot {
                 })
             })
             .collect();
+        let anchors = (0..nh)
+            .map(|_| {
+                let a = take(5);
+                (a[0] != 0.0).then(|| BroadPhaseAnchor {
+                    position: Vector3::new(a[1], a[2], a[3]),
+                    distance: a[4],
+                })
+            })
+            .collect();
         let state = IntegratorState {
             t: f[0],
             nodes,
@@ -150,6 +168,7 @@ impl Snapshot {
             theta_out: f[4],
             twist_prev: f[5],
             hints,
+            anchors,
         })
     }
 
@@ -211,7 +230,11 @@ impl Simulation {
             ));
         }
         let stepper = match scene.solver.method {
-            Method::Implicit => Stepper::Implicit(Box::new(TrBdf2::new(scene.solver, n))),
+            Method::Implicit => {
+                let mut m = TrBdf2::new(scene.solver, n);
+                m.jacobian_reuse = scene.fidelity.jacobian_reuse;
+                Stepper::Implicit(Box::new(m))
+            }
             Method::Explicit => Stepper::Explicit(Box::new(BogackiShampine::new(scene.solver, n))),
         };
         let exit_tangent = model.exit_tangent();
@@ -303,6 +326,7 @@ impl Simulation {
             theta_out: self.model.tip_twist().0,
             twist_prev: self.model.tip_twist().1,
             hints: self.model.hints().to_vec(),
+            anchors: self.model.broad_phase_anchors().to_vec(),
         }
     }
 
@@ -320,6 +344,7 @@ impl Simulation {
         self.state = snap.state.clone();
         self.model.set_tip_twist(snap.theta_out, snap.twist_prev);
         self.model.set_hints(&snap.hints);
+        self.model.set_broad_phase_anchors(&snap.anchors);
         self.invalidate_caches();
         Ok(())
     }
@@ -426,7 +451,20 @@ impl Default for StaticOptions {
 }
 
 /// [`static_equilibrium`] with explicit step limits (large free-wire deformations need larger steps).
+/// The proximal node is held at rest during the solve (a motion starting at full speed would
+/// otherwise bring damping and friction into the static equations).
 pub fn static_equilibrium_with(
+    model: &mut WireModel,
+    nodes: &mut NodeStates,
+    opts: &StaticOptions,
+) -> Result<Vec<f64>, EngineError> {
+    model.set_at_rest(true);
+    let result = solve_static(model, nodes, opts);
+    model.set_at_rest(false);
+    result
+}
+
+fn solve_static(
     model: &mut WireModel,
     nodes: &mut NodeStates,
     opts: &StaticOptions,

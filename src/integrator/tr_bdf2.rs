@@ -86,6 +86,9 @@ pub struct TrBdf2 {
     links: Vec<Link>,
     /// hd of the current factorisation (NaN = none).
     factored_hd: f64,
+    /// Keep the tangents (and the iteration matrix) across steps while Newton converges well;
+    /// false refreshes them at every step ([`crate::scene::FidelityParams::jacobian_reuse`]).
+    pub jacobian_reuse: bool,
     tangents_valid: bool,
     f: Vec<Vector3<f64>>,
     tau: Vec<Vector3<f64>>,
@@ -123,6 +126,7 @@ impl TrBdf2 {
             links: vec![Link::default(); n_nodes],
             factored_hd: f64::NAN,
             tangents_valid: false,
+            jacobian_reuse: true,
             f: vec![Vector3::zeros(); n_nodes],
             tau: vec![Vector3::zeros(); n_nodes],
             rhs: vec![0.0; 7 * n_nodes],
@@ -612,6 +616,9 @@ impl TrBdf2 {
     ) -> Result<Option<f64>, IntegrationError> {
         let n = self.n;
         let t = state.t;
+        if !self.jacobian_reuse {
+            self.tangents_valid = false;
+        }
         // Start on the constraint manifold with the base's current velocity (a velocity jump of the
         // prescribed motion is an impulse on a rigid chain; this applies it).
         self.project_onto_constraints(sys, t, &mut state.nodes)?;

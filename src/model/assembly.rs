@@ -47,6 +47,23 @@ struct TubeContact {
     sites: Vec<(ContactSite, f64)>,
 }
 
+/// Contact broad phase: where a site was when its closest point was last computed, and its
+/// distance x_n [m] from the centerline then. The distance to the centerline is 1-Lipschitz in
+/// the position, so while x_n + |P_o − position| < a the site is certainly in the no-contact
+/// region and its closest-point search is skipped: exact (a skipped site has zero load either way).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BroadPhaseAnchor {
+    pub position: Vector3<f64>,
+    pub distance: f64,
+}
+
+impl BroadPhaseAnchor {
+    #[inline]
+    fn certainly_free(anchor: &Option<BroadPhaseAnchor>, p: &Vector3<f64>, a: f64) -> bool {
+        anchor.is_some_and(|b| b.distance + (p - b.position).norm() < a)
+    }
+}
+
 #[derive(Debug, Clone, Copy)]
 struct TipSpringLoad {
     stiffness: f64,
@@ -142,6 +159,13 @@ pub struct WireModel {
     /// Per contact site, from the last f64 load evaluation: (v_t, e₁) of a point in contact with
     /// friction, for [`ContactLaw::slip_step_limit`]; None when not in contact or frictionless.
     slips: Vec<Option<(Vector3<f64>, Vector3<f64>)>>,
+    /// Per contact site, the broad-phase anchor (None: search next time). Unused when off.
+    anchors: Vec<Option<BroadPhaseAnchor>>,
+    broad_phase: bool,
+    /// Evaluate with the proximal node at rest (its velocity and acceleration zero), for the
+    /// static equilibrium: a prescribed motion that starts at full speed (a sine) must not put
+    /// damping and friction loads into the equations of a static state.
+    at_rest: bool,
     tip_spring: Option<TipSpringLoad>,
     gravity: Vector3<f64>,
     /// Unwrapped tip rotation about the exit tangent, updated at every accepted step.
@@ -393,6 +417,9 @@ impl WireModel {
             tube,
             hints: vec![None; n_sites],
             slips: vec![None; n_sites],
+            anchors: vec![None; n_sites],
+            broad_phase: scene.fidelity.broad_phase,
+            at_rest: false,
             tip_spring,
             gravity: scene.gravity,
             tip_load: (Vector3::zeros(), Vector3::zeros()),
@@ -474,7 +501,14 @@ impl WireModel {
     /// Copies the free nodes and the prescribed node 0 at time t into `all`; returns node 0's
     /// state (for the reaction and the actuator power).
     fn fill_all(&mut self, t: f64, s: &NodeStates) -> ProximalState {
-        let prox = self.proximal_state(t);
+        let mut prox = self.proximal_state(t);
+        if self.at_rest {
+            // Static equilibrium: the proximal node is held where it is, not moving.
+            prox.2 = Vector3::zeros();
+            prox.3 = Vector3::zeros();
+            prox.4 = Vector3::zeros();
+            prox.5 = Vector3::zeros();
+        }
         let (x0, r0, v0, w0, _, _) = prox;
         self.all.x[0] = x0;
         self.all.r[0] = r0;
@@ -542,11 +576,21 @@ impl WireModel {
                     }
                 };
                 self.slips[k] = None;
+                if self.broad_phase
+                    && BroadPhaseAnchor::certainly_free(&self.anchors[k], &xo, tube.law.a)
+                {
+                    continue;
+                }
                 let Some(proj) = tube.centerline.project(&xo, self.hints[k]) else {
                     self.hints[k] = None;
+                    self.anchors[k] = None;
                     continue;
                 };
                 self.hints[k] = Some(proj.hint);
+                self.anchors[k] = Some(BroadPhaseAnchor {
+                    position: xo,
+                    distance: proj.distance,
+                });
                 let Some(cl) = tube.law.load(&xo, &vo, &wo, &xo, &proj, weight) else {
                     continue;
                 };
@@ -620,6 +664,20 @@ impl WireModel {
     pub fn set_hints(&mut self, hints: &[Option<ProjectionHint>]) {
         self.hints.clear();
         self.hints.extend_from_slice(hints);
+    }
+    /// Holds the proximal node at rest in every evaluation (see the `at_rest` field).
+    pub fn set_at_rest(&mut self, at_rest: bool) {
+        self.at_rest = at_rest;
+    }
+
+    /// Broad-phase anchors of the contact sites (part of a snapshot: restoring them keeps a
+    /// rolled-back run bit-identical to the original).
+    pub fn broad_phase_anchors(&self) -> &[Option<BroadPhaseAnchor>] {
+        &self.anchors
+    }
+    pub fn set_broad_phase_anchors(&mut self, anchors: &[Option<BroadPhaseAnchor>]) {
+        self.anchors.clear();
+        self.anchors.extend_from_slice(anchors);
     }
 
     /// Measures the tip twist from this orientation of the tip on (after the static equilibrium).
@@ -828,6 +886,11 @@ impl MechanicalSystem for WireModel {
                 match site {
                     ContactSite::Node(i) => {
                         let xo = all.x[i];
+                        if self.broad_phase
+                            && BroadPhaseAnchor::certainly_free(&self.anchors[idx], &xo, tube.law.a)
+                        {
+                            continue;
+                        }
                         let Some(proj) = tube.centerline.project(&xo, self.hints[idx]) else {
                             continue;
                         };
@@ -865,6 +928,15 @@ impl MechanicalSystem for WireModel {
                         let (p, q) = (e, e + 1);
                         let l0 = self.elements[e].l0;
                         let xm0 = midpoint(l0, &all.x[p], &all.r[p], &all.x[q], &all.r[q]);
+                        if self.broad_phase
+                            && BroadPhaseAnchor::certainly_free(
+                                &self.anchors[idx],
+                                &xm0,
+                                tube.law.a,
+                            )
+                        {
+                            continue;
+                        }
                         let Some(proj) = tube.centerline.project(&xm0, self.hints[idx]) else {
                             continue;
                         };

@@ -11,7 +11,7 @@ pub mod beam;
 pub mod contact;
 pub mod layout;
 
-pub use assembly::{ContactSummary, Energy, LoadReport, WireModel};
+pub use assembly::{BroadPhaseAnchor, ContactSummary, Energy, LoadReport, WireModel};
 pub use beam::ElementProps;
 pub use contact::ContactLaw;
 

@@ -42,6 +42,9 @@ pub struct Scene {
     /// Time integration.
     #[serde(default)]
     pub solver: SolverSpec,
+    /// Model reductions a run may use ("skip what a scene doesn't need"). Default: all `auto`.
+    #[serde(default)]
+    pub fidelity: FidelitySpec,
     /// Prescribed proximal motion for stand-alone runs.
     #[serde(default)]
     pub inputs: InputsSpec,
@@ -224,6 +227,29 @@ pub enum MethodSpec {
     Implicit,
     /// Bogacki–Shampine RK3(2).
     Explicit,
+}
+
+/// One reduction switch: `auto` lets the engine decide (see each field), `on`/`off` override.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Switch {
+    #[default]
+    Auto,
+    On,
+    Off,
+}
+
+/// Which reductions of the full model a run may use. Each is exact or error-controlled; `off`
+/// everywhere is the reference configuration of the benchmark.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FidelitySpec {
+    /// Contact broad phase: skip the closest-point search of sites that are certainly out of
+    /// contact. Exact. `auto` = on.
+    pub broad_phase: Switch,
+    /// Keep the Newton iteration matrix across steps while Newton converges well (refresh on slow
+    /// convergence or a rejected step). `off` refreshes it at every step. `auto` = on.
+    pub jacobian_reuse: Switch,
 }
 
 /// Integrator settings.

@@ -3,12 +3,12 @@
 
 use super::error::SceneError;
 use super::schema::{
-    ContactPointsSpec, ContactSpec, InputsSpec, MethodSpec, PlatformSpec, Scene, SolverSpec,
-    TipSpec, TubeSpec, WireSpec,
+    ContactPointsSpec, ContactSpec, FidelitySpec, InputsSpec, MethodSpec, PlatformSpec, Scene,
+    SolverSpec, Switch, TipSpec, TubeSpec, WireSpec,
 };
 use super::validated::{
-    ContactParams, ContactPoints, InputSpec, Method, PlatformParams, SolverParams, TipParams,
-    TipSpring, TubeParams, ValidatedScene, WireParams,
+    ContactParams, ContactPoints, FidelityParams, InputSpec, Method, PlatformParams, SolverParams,
+    TipParams, TipSpring, TubeParams, ValidatedScene, WireParams,
 };
 use crate::geometry::{Centerline, GeometryError, SegmentSpec};
 use crate::inputs::Profile;
@@ -89,6 +89,7 @@ impl Scene {
             platform: validate_platform(&self.platform)?,
             gravity: vec3("gravity", &self.gravity)?,
             solver: validate_solver(&self.solver)?,
+            fidelity: resolve_fidelity(&self.fidelity),
             inputs: validate_inputs(&self.inputs)?,
         })
     }
@@ -573,6 +574,16 @@ fn singular_platform(e: SceneError, field: &str, v: f64) -> SceneError {
         )
     } else {
         e
+    }
+}
+
+/// `auto` decisions: the broad phase is exact and Jacobian reuse is error-controlled (Newton's
+/// convergence test), so both are on unless a scene turns them off.
+fn resolve_fidelity(f: &FidelitySpec) -> FidelityParams {
+    let on = |s: Switch| s != Switch::Off;
+    FidelityParams {
+        broad_phase: on(f.broad_phase),
+        jacobian_reuse: on(f.jacobian_reuse),
     }
 }
 

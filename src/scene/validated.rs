@@ -142,6 +142,15 @@ pub struct SolverParams {
     pub max_steps: usize,
 }
 
+/// The reductions a run uses, resolved from [`crate::scene::FidelitySpec`] (`auto` decided).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FidelityParams {
+    /// Contact broad phase (exact).
+    pub broad_phase: bool,
+    /// Newton iteration matrix reused across steps.
+    pub jacobian_reuse: bool,
+}
+
 /// Stand-alone run description (CLI); the FMU ignores it and takes inputs from the master.
 #[derive(Debug, Clone)]
 pub struct InputSpec {
@@ -165,5 +174,6 @@ pub struct ValidatedScene {
     /// Gravity [m/s²] in the tube frame.
     pub gravity: Vector3<f64>,
     pub solver: SolverParams,
+    pub fidelity: FidelityParams,
     pub inputs: InputSpec,
 }
