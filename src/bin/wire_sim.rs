@@ -83,13 +83,14 @@ fn run(args: &Args) -> Result<(), String> {
     let st = sim.stats();
     if !args.quiet {
         eprintln!(
-            "done: {duration} s simulated in {:.3} s wall; {} steps ({} rejected, {} Newton failures), {} Newton iterations ({} shortened), {} tangent evaluations -> {}",
+            "done: {duration} s simulated in {:.3} s wall; {} steps ({} rejected, {} Newton failures), {} Newton iterations ({} shortened, {} backtracked), {} tangent evaluations -> {}",
             started.elapsed().as_secs_f64(),
             st.steps,
             st.rejected,
             st.newton_failures,
             st.newton_iterations,
             st.limited_iterations,
+            st.backtracks,
             st.tangent_evaluations,
             args.output.display()
         );

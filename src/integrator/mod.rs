@@ -57,6 +57,8 @@ pub struct IntegratorStats {
     pub factorizations: u64,
     /// Newton iterations whose correction the system's step limit shortened.
     pub limited_iterations: u64,
+    /// Newton corrections halved by the backtracking (natural monotonicity test).
+    pub backtracks: u64,
 }
 
 /// Why an integration stopped.

@@ -39,6 +39,8 @@ const E3: f64 = D - D / 3.0;
 /// Newton iterations per stage whose correction the system may shorten (its trust region), on
 /// top of `max_newton_iterations`.
 const MAX_LIMITED_ITERATIONS: usize = 12;
+/// Step halvings of the Newton backtracking per stage.
+const MAX_BACKTRACKS: usize = 4;
 
 /// Accelerations of all free nodes at one stage, with the stage's velocities and chart coordinates.
 #[derive(Debug, Clone)]
@@ -96,6 +98,8 @@ pub struct TrBdf2 {
     /// Velocity corrections hd·δa, hd·δα of one Newton iteration (for the system's step limit).
     dv: Vec<Vector3<f64>>,
     dw: Vec<Vector3<f64>>,
+    /// The last Newton correction applied (δa, δα, δλ per node), for backtracking.
+    last_step: Vec<f64>,
     s1: Stage,
     s2: Stage,
     s3: Stage,
@@ -132,6 +136,7 @@ impl TrBdf2 {
             rhs: vec![0.0; 7 * n_nodes],
             dv: vec![Vector3::zeros(); n_nodes],
             dw: vec![Vector3::zeros(); n_nodes],
+            last_step: vec![0.0; 7 * n_nodes],
             s1: Stage::new(n_nodes),
             s2: Stage::new(n_nodes),
             s3: Stage::new(n_nodes),
@@ -409,9 +414,16 @@ impl TrBdf2 {
         let mut prev_norm = f64::INFINITY;
         let mut refreshed = false;
         let mut limited_steps = 0;
+        // Backtracking (Deuflhard's natural monotonicity test) on corrections computed with fresh
+        // tangents: the iterate is base + ls·last_step; `base_fresh` says whether last_step came
+        // from tangents evaluated at the base.
+        let mut base_fresh = false;
+        let mut ls = 1.0;
+        let mut backtracks = 0;
         let mut it = 0;
         while it < max_it {
             it += 1;
+            let mut fresh_now = false;
             {
                 let stage = if which == 2 {
                     &mut self.s2
@@ -459,6 +471,7 @@ impl TrBdf2 {
                         self.trial = trial;
                         return Err(e);
                     }
+                    fresh_now = true;
                 }
                 if self.factored_hd != hd {
                     ok = self.factor(sys, hd, &trial, &lambda);
@@ -539,11 +552,6 @@ impl TrBdf2 {
                     self.rhs[7 * i + 4],
                     self.rhs[7 * i + 5],
                 );
-                stage.a[i] += da;
-                stage.alpha[i] += dal;
-                if constrained {
-                    stage.lambda[i] += self.rhs[7 * i + 6];
-                }
                 let v_ref = xn.v[i].norm().max(stage.v[i].norm());
                 let w_ref = xn.w[i].norm().max(stage.w[i].norm());
                 acc += sc.node_sq(
@@ -559,6 +567,41 @@ impl TrBdf2 {
             if !norm.is_finite() {
                 return Ok(false);
             }
+            // Natural monotonicity: with tangents fresh at the base, the simplified correction at
+            // base + ls·last_step must be smaller than (1 − ls/4) times the full one; otherwise go
+            // back to base + (ls/2)·last_step and test again (at most MAX_BACKTRACKS halvings).
+            if it > 1 && base_fresh && !limited && norm > (1.0 - 0.25 * ls) * prev_norm {
+                if backtracks >= MAX_BACKTRACKS {
+                    return Ok(false);
+                }
+                backtracks += 1;
+                self.stats.backtracks += 1;
+                let half = 0.5 * ls;
+                for i in 0..n {
+                    for c in 0..3 {
+                        stage.a[i][c] -= half * self.last_step[7 * i + c];
+                        stage.alpha[i][c] -= half * self.last_step[7 * i + 3 + c];
+                    }
+                    if constrained {
+                        stage.lambda[i] -= half * self.last_step[7 * i + 6];
+                    }
+                }
+                ls = half;
+                it -= 1;
+                continue;
+            }
+            for i in 0..n {
+                for c in 0..3 {
+                    stage.a[i][c] += self.rhs[7 * i + c];
+                    stage.alpha[i][c] += self.rhs[7 * i + 3 + c];
+                }
+                if constrained {
+                    stage.lambda[i] += self.rhs[7 * i + 6];
+                }
+            }
+            self.last_step.copy_from_slice(&self.rhs);
+            base_fresh = fresh_now;
+            ls = 1.0;
             if limited {
                 // A shortened step is no Newton step: no convergence or rate test; it does not
                 // count against the iteration budget, up to its own budget.
