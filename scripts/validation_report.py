@@ -25,12 +25,31 @@ thesis' one: the discussion below says what differs and why we believe it.
 """
 
 
+# The issue's case order (thesis order); a case id not listed sorts after these, by name.
+ORDER = [
+    "ch2_insertion_arc", "ch2_insertion_bezier", "ch2_convergence", "ch2_fine_manipulation",
+    "ch2_bending_rigidity",
+    "ch4_hysteresis", "ch4_tip_velocity", "ch4_backlash_spring", "ch4_capstan",
+    "ch4_capstan_long_entry", "ch4_rotation", "ch4_anisotropy", "ch4_precurvature",
+    "ch4_experiment_translation", "ch4_experiment_rotation",
+    "ch5_zeta_amplitude", "ch5_experiments",
+]
+
+
+def sort_key(row: dict):
+    base = row["case"].split(":")[0]
+    rank = ORDER.index(base) if base in ORDER else len(ORDER)
+    return (rank, base, ":" in row["case"], row["case"])
+
+
 def cell(s: str) -> str:
     return str(s).replace("|", "\\|").replace("\n", " ")
 
 
 def main() -> None:
-    rows = [json.loads(p.read_text()) for p in sorted((VAL / "results").glob("*.json"))]
+    rows = sorted(
+        (json.loads(p.read_text()) for p in (VAL / "results").glob("*.json")), key=sort_key
+    )
     out = [HEAD]
     for r in rows:
         result = "pass" if r["passed"] else "**fails**"
