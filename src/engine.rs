@@ -223,7 +223,20 @@ impl Simulation {
             })?;
         let n = model.n_nodes();
         let mut nodes = model.initial_states();
-        let lambda = static_equilibrium(&mut model, &mut nodes)?;
+        let lambda = if scene.solver.start_in_equilibrium {
+            static_equilibrium(&mut model, &mut nodes)?
+        } else {
+            // Laid out at rest; an axially rigid wire's link tensions come from the integrator's
+            // consistent first stage.
+            vec![
+                0.0;
+                if model.chain_lengths().is_some() {
+                    n
+                } else {
+                    0
+                }
+            ]
+        };
         if scene.wire.axially_rigid && scene.solver.method == Method::Explicit {
             return Err(EngineError::Model(
                 "wire.axially_rigid needs solver.method \"implicit\": the explicit reference integrates unconstrained ODEs only".into(),

@@ -286,3 +286,29 @@ fn tip_rotation_is_unwrapped_over_many_turns() {
         o.theta_out
     );
 }
+
+#[test]
+fn free_wire_dropped_from_rest_lands_near_the_converged_tip() {
+    // The peer benchmark of issue 5: 0.8 m steel wire, 40 elements, clamped horizontal, released
+    // at rest (solver.initial_state = laid_out) under gravity for 1 s. Converged tip (issue):
+    // (0.7145, −0.3402) m; 40 elements are second-order accurate to about 1.5 mm.
+    let s = scene("free_wire_gravity.json");
+    let v = valid(&s);
+    assert!(!v.solver.start_in_equilibrium);
+    let mut sim = Simulation::new(&v).expect("starts from the laid-out wire");
+    let o0 = sim.outputs().unwrap();
+    assert!(
+        (o0.tip[0] - 0.8).abs() < 1e-12 && o0.tip[2].abs() < 1e-12,
+        "not laid out straight"
+    );
+    sim.advance_to(1.0).expect("integrates");
+    let o = sim.outputs().unwrap();
+    let err = ((o.tip[0] - 0.7145).powi(2) + (o.tip[2] + 0.3402).powi(2)).sqrt();
+    println!(
+        "free wire, 40 elements: tip ({:.5}, {:.5}) m, {:.2} mm from the converged point",
+        o.tip[0],
+        o.tip[2],
+        1e3 * err
+    );
+    assert!(err < 2e-3, "tip {:?} is {err} m off", o.tip);
+}

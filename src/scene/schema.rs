@@ -274,6 +274,21 @@ pub struct SolverSpec {
     pub max_newton_iterations: usize,
     /// Step budget ≥ 1. Default 10 000 000.
     pub max_steps: usize,
+    /// State at t = 0. Default `static_equilibrium`.
+    pub initial_state: InitialStateSpec,
+}
+
+/// How a run starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InitialStateSpec {
+    /// The laid-out wire brought to rest in static equilibrium with the tube, gravity and the tip
+    /// spring (velocities zero).
+    #[default]
+    StaticEquilibrium,
+    /// The wire as laid out (straight along the entry axis, or along the centerline inside a
+    /// tube), at rest, not in equilibrium: a drop test, or a release from a given shape.
+    LaidOut,
 }
 
 impl Default for SolverSpec {
@@ -288,6 +303,7 @@ impl Default for SolverSpec {
             max_step: 1e-2,
             max_newton_iterations: 8,
             max_steps: 10_000_000,
+            initial_state: InitialStateSpec::StaticEquilibrium,
         }
     }
 }

@@ -3,8 +3,8 @@
 
 use super::error::SceneError;
 use super::schema::{
-    ContactPointsSpec, ContactSpec, FidelitySpec, InputsSpec, MethodSpec, PlatformSpec, Scene,
-    SolverSpec, Switch, TipSpec, TubeSpec, WireSpec,
+    ContactPointsSpec, ContactSpec, FidelitySpec, InitialStateSpec, InputsSpec, MethodSpec,
+    PlatformSpec, Scene, SolverSpec, Switch, TipSpec, TubeSpec, WireSpec,
 };
 use super::validated::{
     ContactParams, ContactPoints, FidelityParams, InputSpec, Method, PlatformParams, SolverParams,
@@ -646,6 +646,7 @@ fn validate_solver(s: &SolverSpec) -> Result<SolverParams> {
         max_step,
         max_newton_iterations: s.max_newton_iterations,
         max_steps: s.max_steps,
+        start_in_equilibrium: s.initial_state == InitialStateSpec::StaticEquilibrium,
     })
 }
 

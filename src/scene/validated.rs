@@ -140,6 +140,8 @@ pub struct SolverParams {
     pub max_newton_iterations: usize,
     /// Steps per call to the engine before it reports a hard failure (guards runaway runs).
     pub max_steps: usize,
+    /// True: start from the static equilibrium; false: from the laid-out wire at rest.
+    pub start_in_equilibrium: bool,
 }
 
 /// The reductions a run uses, resolved from [`crate::scene::FidelitySpec`] (`auto` decided).
