@@ -443,6 +443,11 @@ pub fn static_equilibrium(
     static_equilibrium_with(model, nodes, &StaticOptions::default())
 }
 
+/// Escalations (×10 from 1e-6) of the static solver's Levenberg shift before it gives up.
+const MAX_SHIFTS: usize = 12;
+/// Halvings of the capped Newton step before the static solver raises the shift instead.
+const LINE_SEARCH_HALVINGS: usize = 10;
+
 /// Step limits of the static solver.
 #[derive(Debug, Clone, Copy)]
 pub struct StaticOptions {
@@ -535,6 +540,7 @@ fn solve_static(
     };
     let debug = crate::debug_enabled();
     let mut trial_rhs = vec![0.0; 7 * n];
+    let mut shift = 0.0;
     for iter in 0..opts.max_iterations {
         load(
             model, nodes, &lambda, &mut links, &mut f, &mut tau, &mut rhs,
@@ -542,85 +548,110 @@ fn solve_static(
         model
             .tangents(0.0, nodes, &mut k, &mut c)
             .map_err(|e| EngineError::Equilibrium(e.0))?;
-        a.set_zero();
-        for i in 0..n {
-            a.diag_mut(i)
-                .fixed_view_mut::<6, 6>(0, 0)
-                .copy_from(&(-k.diag(i)));
-            if i + 1 < n {
-                a.upper_mut(i)
-                    .fixed_view_mut::<6, 6>(0, 0)
-                    .copy_from(&(-k.upper(i)));
-                a.lower_mut(i + 1)
-                    .fixed_view_mut::<6, 6>(0, 0)
-                    .copy_from(&(-k.lower(i + 1)));
-            }
-        }
-        constraints::add_blocks(&mut a, lengths.as_ref().map(|_| &links[..]), &lambda, 1.0);
-        lu.factor(&a)
-            .map_err(|e| EngineError::Equilibrium(format!("singular stiffness: {e}")))?;
-        lu.solve_in_place(&mut rhs);
-        let mut dmax: f64 = 0.0;
-        let mut rmax: f64 = 0.0;
-        for b in rhs.chunks(7) {
-            dmax = dmax.max(Vector3::new(b[0], b[1], b[2]).norm());
-            rmax = rmax.max(Vector3::new(b[3], b[4], b[5]).norm());
-        }
-        if !(dmax.is_finite() && rmax.is_finite()) {
-            return Err(EngineError::Equilibrium("non-finite Newton step".into()));
-        }
-        if dmax < 1e-13 && rmax < 1e-11 {
-            return Ok(if lengths.is_some() {
-                lambda
-            } else {
-                Vec::new()
-            });
-        }
-        let dlambda: Vec<f64> = rhs.chunks(7).map(|b| b[6]).collect();
-        let step_norm = norm(&rhs);
-        let mut alpha = (max_move / dmax).min(max_turn / rmax).min(1.0);
-        let mut accepted = false;
-        for _ in 0..30 {
-            let mut trial = nodes.clone();
-            for i in 0..n {
-                let dx = Vector3::new(rhs[7 * i], rhs[7 * i + 1], rhs[7 * i + 2]) * alpha;
-                let dth = Vector3::new(rhs[7 * i + 3], rhs[7 * i + 4], rhs[7 * i + 5]) * alpha;
-                trial.x[i] += dx;
-                trial.r[i] = orthonormalize(&(exp_so3(&dth) * nodes.r[i]));
-            }
-            let trial_lambda: Vec<f64> = lambda
-                .iter()
-                .zip(&dlambda)
-                .map(|(l, d)| l + alpha * d)
-                .collect();
+        // Levenberg shift σ·|diag(K)| (σ adaptive, 0 while plain Newton works): far from
+        // equilibrium the stiffness can be indefinite (a wire laid along a non-planar centerline
+        // is bent by moments that twisting out of its planes would relax) and the Newton direction
+        // then leads away; the shift turns it toward a scaled steepest descent until it works.
+        let mut moved = false;
+        let mut last_err = String::new();
+        for _ in 0..MAX_SHIFTS {
+            // The residual at the current nodes (the line search overwrote it).
             load(
-                model,
-                &trial,
-                &trial_lambda,
-                &mut links,
-                &mut f,
-                &mut tau,
-                &mut trial_rhs,
+                model, nodes, &lambda, &mut links, &mut f, &mut tau, &mut rhs,
             )?;
-            lu.solve_in_place(&mut trial_rhs);
-            let trial_norm = norm(&trial_rhs);
-            if debug {
-                eprintln!("static {iter}: alpha {alpha:.3e} correction {step_norm:.3e} -> {trial_norm:.3e} (step {dmax:.2e} m, {rmax:.2e} rad)");
+            a.set_zero();
+            for i in 0..n {
+                a.diag_mut(i)
+                    .fixed_view_mut::<6, 6>(0, 0)
+                    .copy_from(&(-k.diag(i)));
+                for d in 0..6 {
+                    let kd = a.diag(i)[(d, d)];
+                    a.diag_mut(i)[(d, d)] += shift * kd.abs();
+                }
+                if i + 1 < n {
+                    a.upper_mut(i)
+                        .fixed_view_mut::<6, 6>(0, 0)
+                        .copy_from(&(-k.upper(i)));
+                    a.lower_mut(i + 1)
+                        .fixed_view_mut::<6, 6>(0, 0)
+                        .copy_from(&(-k.lower(i + 1)));
+                }
             }
-            if trial_norm.is_finite()
-                && (trial_norm <= (1.0 - 0.25 * alpha) * step_norm || trial_norm < 1e-14)
-            {
-                *nodes = trial;
-                lambda = trial_lambda;
-                accepted = true;
-                break;
+            constraints::add_blocks(&mut a, lengths.as_ref().map(|_| &links[..]), &lambda, 1.0);
+            if let Err(e) = lu.factor(&a) {
+                last_err = format!("singular stiffness: {e}");
+                shift = (shift * 10.0).max(1e-6);
+                continue;
             }
-            alpha *= 0.5;
+            lu.solve_in_place(&mut rhs);
+            let mut dmax: f64 = 0.0;
+            let mut rmax: f64 = 0.0;
+            for b in rhs.chunks(7) {
+                dmax = dmax.max(Vector3::new(b[0], b[1], b[2]).norm());
+                rmax = rmax.max(Vector3::new(b[3], b[4], b[5]).norm());
+            }
+            if !(dmax.is_finite() && rmax.is_finite()) {
+                return Err(EngineError::Equilibrium("non-finite Newton step".into()));
+            }
+            if shift == 0.0 && dmax < 1e-13 && rmax < 1e-11 {
+                return Ok(if lengths.is_some() {
+                    lambda
+                } else {
+                    Vec::new()
+                });
+            }
+            let dlambda: Vec<f64> = rhs.chunks(7).map(|b| b[6]).collect();
+            let step_norm = norm(&rhs);
+            let mut alpha = (max_move / dmax).min(max_turn / rmax).min(1.0);
+            let mut accepted = false;
+            for _ in 0..LINE_SEARCH_HALVINGS {
+                let mut trial = nodes.clone();
+                for i in 0..n {
+                    let dx = Vector3::new(rhs[7 * i], rhs[7 * i + 1], rhs[7 * i + 2]) * alpha;
+                    let dth = Vector3::new(rhs[7 * i + 3], rhs[7 * i + 4], rhs[7 * i + 5]) * alpha;
+                    trial.x[i] += dx;
+                    trial.r[i] = orthonormalize(&(exp_so3(&dth) * nodes.r[i]));
+                }
+                let trial_lambda: Vec<f64> = lambda
+                    .iter()
+                    .zip(&dlambda)
+                    .map(|(l, d)| l + alpha * d)
+                    .collect();
+                load(
+                    model,
+                    &trial,
+                    &trial_lambda,
+                    &mut links,
+                    &mut f,
+                    &mut tau,
+                    &mut trial_rhs,
+                )?;
+                lu.solve_in_place(&mut trial_rhs);
+                let trial_norm = norm(&trial_rhs);
+                if debug {
+                    eprintln!("static {iter}: shift {shift:.1e} alpha {alpha:.3e} correction {step_norm:.3e} -> {trial_norm:.3e} (step {dmax:.2e} m, {rmax:.2e} rad)");
+                }
+                if trial_norm.is_finite()
+                    && (trial_norm <= (1.0 - 0.25 * alpha) * step_norm || trial_norm < 1e-14)
+                {
+                    *nodes = trial;
+                    lambda = trial_lambda;
+                    accepted = true;
+                    break;
+                }
+                alpha *= 0.5;
+            }
+            if !accepted {
+                last_err = format!("no monotone Newton step (correction {step_norm:e} m)");
+                shift = (shift * 10.0).max(1e-6);
+                continue;
+            }
+            shift = if shift < 1e-8 { 0.0 } else { 0.5 * shift };
+            moved = true;
+            break;
         }
-        if !accepted {
-            return Err(EngineError::Equilibrium(format!(
-                "no monotone Newton step (correction {step_norm:e} m)"
-            )));
+        if !moved {
+            return Err(EngineError::Equilibrium(last_err));
         }
     }
     Err(EngineError::Equilibrium(format!(

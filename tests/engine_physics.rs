@@ -312,3 +312,27 @@ fn free_wire_dropped_from_rest_lands_near_the_converged_tip() {
     );
     assert!(err < 2e-3, "tip {:?} is {err} m off", o.tip);
 }
+
+#[test]
+fn static_equilibrium_converges_in_non_planar_tubes() {
+    // Found by the stress test: a wire laid along a centerline bent in two planes (0.05 m line, two
+    // 1 rad arcs of R = 0.3 m toward +Y then +Z, 0.1 m line) has an indefinite stiffness at the
+    // start, and plain damped Newton walked away (singular pivot / no monotone step). The
+    // Levenberg shift of the static solver brings it to rest.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/stress_cases");
+    for name in [
+        "static_eq_nonplanar_elastic.json",
+        "static_eq_nonplanar_rigid_spring.json",
+        "static_eq_nonplanar_tight.json",
+    ] {
+        let s = Scene::from_file(&dir.join(name)).expect("scene parses");
+        let mut sim = Simulation::new(&valid(&s))
+            .unwrap_or_else(|e| panic!("{name}: static equilibrium failed: {e}"));
+        // At rest in equilibrium: the first millisecond with zero input barely moves the tip.
+        let tip0 = sim.outputs().unwrap().tip;
+        sim.advance_to(1e-3).expect("integrates");
+        let moved = (sim.outputs().unwrap().tip - tip0).norm();
+        println!("{name}: tip moves {moved:.2e} m in the first ms at rest");
+        assert!(moved < 1e-6, "{name}: not at rest, the tip moved {moved} m");
+    }
+}

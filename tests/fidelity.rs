@@ -87,21 +87,28 @@ fn broad_phase_reproduces_the_full_search_on_a_bezier_tube() {
     // The chapter-2 Bézier tube: the closest-point search is the costliest there.
     let mut on = scene("ch2_fine_manipulation_bezier.json");
     on.fidelity.broad_phase = Switch::On;
+    on.solver.rtol = 1e-6;
     let mut off = on.clone();
     off.fidelity.broad_phase = Switch::Off;
+    // The same full search with the tolerance changed by one part in a million: how far a
+    // round-off-sized change travels in this stick-slip run (its sensitivity).
+    let mut nudged = off.clone();
+    nudged.solver.rtol = 1.000001e-6;
     let (a, sa) = run(&on, 0.5, 0.01);
     let (b, sb) = run(&off, 0.5, 0.01);
+    let (c, _) = run(&nudged, 0.5, 0.01);
     // Skipped sites carry no load either way; what differs is the warm start of the Bézier
-    // closest-point Newton when a site is searched again (round-off), which the adaptive step
-    // sequence then carries on at the level of the integration tolerance (rtol 1e-4).
+    // closest-point Newton when a site is searched again: round-off, which the run then
+    // carries on like any other perturbation of that size.
     let (worst, col) = worst_difference(&a, &b);
+    let (sensitivity, _) = worst_difference(&c, &b);
     println!(
-        "broad phase on/off: {} / {} steps, largest output difference {worst:.2e} of its column's range ({})",
+        "broad phase on/off: {} / {} steps, largest output difference {worst:.2e} of its column's range ({}); a 1e-6 change of rtol: {sensitivity:.2e}",
         sa.steps, sb.steps, COLUMNS[col].0
     );
     assert!(
-        worst < 1e-3,
-        "broad phase changed {} by {worst:e}",
+        worst < 5.0 * sensitivity.max(1e-8),
+        "broad phase changed {} by {worst:e}, more than round-off does ({sensitivity:e})",
         COLUMNS[col].0
     );
 }
