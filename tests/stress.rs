@@ -66,7 +66,8 @@ fn assert_no_failure(rs: &[RunResult]) {
 /// internal steps, 1085 rejected, 310 Newton failures). In CI they run with a budget of
 /// [`KNOWN_SLOW_BUDGET`] s and may overrun it; any other failure of theirs (panic, NaN, energy)
 /// still fails the test. The full form and docs/stress.md count them like every other seed.
-const KNOWN_SLOW: &[u64] = &[12, 19, 33, 34];
+/// (Seed 29 joined when the static solver's Levenberg shift let it past t = 0.)
+const KNOWN_SLOW: &[u64] = &[12, 19, 29, 33, 34];
 const KNOWN_SLOW_BUDGET: u64 = 3;
 /// CPU budgets of the CI form [s].
 const SHORT_SEED_BUDGET: u64 = 10;
