@@ -451,8 +451,11 @@ fn ch2_direct_properties_match_table_2_2() {
     assert_eq!(w.rho_j, 2.0 * 2.39e-11);
     assert!(rel(w.gj, 79e9 * PI * 0.25e-3_f64.powi(4) / 2.0) < 1e-3);
     assert_eq!(w.element_lengths.len(), 10);
-    assert_eq!(w.proximal_arclength, -0.95);
+    // The whole wire starts inside the 1.0 m guide straight (§2.3.1: it "ensures that the
+    // instrument does not buckle"), its tip at the straight's end.
+    assert_eq!(w.proximal_arclength, 0.0);
     let t = s.tube.as_ref().unwrap();
+    assert!((t.centerline.length() - (1.0 + 0.25 * PI + 0.1)).abs() < 1e-12);
     assert_eq!(t.contact_points, ContactPoints::Nodes);
     assert_eq!((t.wall_stiffness, t.wall_damping), (1.0e3, 0.5));
     assert_eq!((s.contact.mu, s.contact.c_v), (0.0, 1e4));
