@@ -542,23 +542,23 @@ fn solve_static(
     let mut trial_rhs = vec![0.0; 7 * n];
     let mut shift = 0.0;
     for iter in 0..opts.max_iterations {
-        load(
-            model, nodes, &lambda, &mut links, &mut f, &mut tau, &mut rhs,
-        )?;
-        model
-            .tangents(0.0, nodes, &mut k, &mut c)
-            .map_err(|e| EngineError::Equilibrium(e.0))?;
         // Levenberg shift σ·|diag(K)| (σ adaptive, 0 while plain Newton works): far from
         // equilibrium the stiffness can be indefinite (a wire laid along a non-planar centerline
         // is bent by moments that twisting out of its planes would relax) and the Newton direction
         // then leads away; the shift turns it toward a scaled steepest descent until it works.
         let mut moved = false;
         let mut last_err = String::new();
-        for _ in 0..MAX_SHIFTS {
-            // The residual at the current nodes (the line search overwrote it).
+        for attempt in 0..MAX_SHIFTS {
+            // The residual at the current nodes (after a failed attempt: the line search
+            // overwrote it); the tangents once per iteration, right after it.
             load(
                 model, nodes, &lambda, &mut links, &mut f, &mut tau, &mut rhs,
             )?;
+            if attempt == 0 {
+                model
+                    .tangents(0.0, nodes, &mut k, &mut c)
+                    .map_err(|e| EngineError::Equilibrium(e.0))?;
+            }
             a.set_zero();
             for i in 0..n {
                 a.diag_mut(i)

@@ -57,13 +57,6 @@ pub struct BroadPhaseAnchor {
     pub distance: f64,
 }
 
-impl BroadPhaseAnchor {
-    #[inline]
-    fn certainly_free(anchor: &Option<BroadPhaseAnchor>, p: &Vector3<f64>, a: f64) -> bool {
-        anchor.is_some_and(|b| b.distance + (p - b.position).norm() < a)
-    }
-}
-
 #[derive(Debug, Clone, Copy)]
 struct TipSpringLoad {
     stiffness: f64,
@@ -576,9 +569,7 @@ impl WireModel {
                     }
                 };
                 self.slips[k] = None;
-                if self.broad_phase
-                    && BroadPhaseAnchor::certainly_free(&self.anchors[k], &xo, tube.law.a)
-                {
+                if self.certainly_free(k, &xo, tube.law.a) {
                     continue;
                 }
                 let Some(proj) = tube.centerline.project(&xo, self.hints[k]) else {
@@ -665,6 +656,14 @@ impl WireModel {
         self.hints.clear();
         self.hints.extend_from_slice(hints);
     }
+    /// With the broad phase on: true when contact site `k`, now at `p`, is certainly in the
+    /// no-contact region x_n < `a` (see [`BroadPhaseAnchor`]), so its search can be skipped.
+    #[inline]
+    fn certainly_free(&self, k: usize, p: &Vector3<f64>, a: f64) -> bool {
+        self.broad_phase
+            && self.anchors[k].is_some_and(|b| b.distance + (p - b.position).norm() < a)
+    }
+
     /// Holds the proximal node at rest in every evaluation (see the `at_rest` field).
     pub fn set_at_rest(&mut self, at_rest: bool) {
         self.at_rest = at_rest;
@@ -886,9 +885,7 @@ impl MechanicalSystem for WireModel {
                 match site {
                     ContactSite::Node(i) => {
                         let xo = all.x[i];
-                        if self.broad_phase
-                            && BroadPhaseAnchor::certainly_free(&self.anchors[idx], &xo, tube.law.a)
-                        {
+                        if self.certainly_free(idx, &xo, tube.law.a) {
                             continue;
                         }
                         let Some(proj) = tube.centerline.project(&xo, self.hints[idx]) else {
@@ -928,13 +925,7 @@ impl MechanicalSystem for WireModel {
                         let (p, q) = (e, e + 1);
                         let l0 = self.elements[e].l0;
                         let xm0 = midpoint(l0, &all.x[p], &all.r[p], &all.x[q], &all.r[q]);
-                        if self.broad_phase
-                            && BroadPhaseAnchor::certainly_free(
-                                &self.anchors[idx],
-                                &xm0,
-                                tube.law.a,
-                            )
-                        {
+                        if self.certainly_free(idx, &xm0, tube.law.a) {
                             continue;
                         }
                         let Some(proj) = tube.centerline.project(&xm0, self.hints[idx]) else {
