@@ -21,7 +21,7 @@
 //! unless `--out` says otherwise, so that a partial run never replaces the published numbers.
 //!
 //! FILTER selects sections by substring: `ch4_translation`, `ch4_rotation`, `ch5_combined`,
-//! `ch2_insertion`, `free_wire`, `fmu`, `scaling` (e.g. `rotation`). Units: s, N, m, rad; errors
+//! `ch2_insertion`, `free_wire`, `fmu`, `scaling`, `reductions` (e.g. `rotation`). Units: s, N, m, rad; errors
 //! are relative (dimensionless).
 
 #[path = "work_precision/cases.rs"]
@@ -32,6 +32,8 @@ mod fmu;
 mod metrics;
 #[path = "work_precision/profile.rs"]
 mod profile;
+#[path = "work_precision/reductions.rs"]
+mod reductions;
 #[path = "work_precision/report.rs"]
 mod report;
 #[path = "work_precision/runner.rs"]
@@ -164,12 +166,14 @@ fn run_variant(
 ) -> VariantResult {
     let mut scene = base.clone();
     (v.apply)(&mut scene);
+    let mut ref_scene = scene.clone();
+    (v.reference)(&mut ref_scene);
     let dt = case.sample_dt;
     let label = |m: MethodSpec, tol: f64| {
         format!("{}/{} {} rtol {tol:.0e}", case.key, v.key, method_name(m))
     };
     let reference = simulate(
-        &with_reference(&scene, REFERENCE_ATOL),
+        &with_reference(&ref_scene, REFERENCE_ATOL),
         duration,
         dt,
         3.0 * opts.budget,
@@ -218,7 +222,7 @@ fn run_variant(
     let mut extra = Vec::new();
     if v.fine_mesh {
         let check = simulate(
-            &with_reference(&scene, CHECK_ATOL),
+            &with_reference(&ref_scene, CHECK_ATOL),
             duration,
             dt,
             3.0 * opts.budget,
@@ -232,7 +236,7 @@ fn run_variant(
             &check,
         );
         let fine = simulate(
-            &cases::refined(&with_reference(&scene, CHECK_ATOL), REFINE),
+            &cases::refined(&with_reference(&ref_scene, CHECK_ATOL), REFINE),
             duration,
             dt,
             3.0 * opts.budget,
@@ -394,6 +398,15 @@ fn distance(a: (f64, f64), b: (f64, f64)) -> f64 {
     (a.0 - b.0).hypot(a.1 - b.1)
 }
 
+/// Role of the free-wire rows with the elongation suppressed (`wire.axially_rigid`, as the thesis
+/// does in chapter 4: a steel wire hanging under its own weight stretches by ρgL/E = 3e-7, 0.2 µm
+/// at the tip) and the absolute tolerances [`RIGID_ATOL`] that a 1 mm target needs (the scenes'
+/// 1e-7 m is 1e-4 of that target). The axial waves (50 kHz in 2 cm elements) then leave the
+/// equations; with them, larger steps fail Newton as the elements turn (the elastic rows).
+const RIGID_ROLE: &str = "sweep: axially rigid, atol 1e-5 m";
+/// Absolute tolerances of the [`RIGID_ROLE`] rows, position [m] and velocity [m/s].
+const RIGID_ATOL: (f64, f64) = (1e-5, 1e-3);
+
 fn run_free_wire(opts: &Options, t0: &Instant) -> FreeWireResult {
     let base = load_scene("scenes/free_wire_gravity.json");
     let duration = base.inputs.duration;
@@ -410,6 +423,10 @@ fn run_free_wire(opts: &Options, t0: &Instant) -> FreeWireResult {
         let mut scene = mesh(n, method, tol);
         if role == "reference" {
             (scene.solver.atol_position, scene.solver.atol_velocity) = REFERENCE_ATOL;
+        }
+        if role == RIGID_ROLE {
+            scene.wire.axially_rigid = true;
+            (scene.solver.atol_position, scene.solver.atol_velocity) = RIGID_ATOL;
         }
         let run = simulate_from_rest(&scene, duration, dt, budget);
         progress(
@@ -451,6 +468,10 @@ fn run_free_wire(opts: &Options, t0: &Instant) -> FreeWireResult {
         }
     }
     push(MethodSpec::Explicit, "sweep", 40, 1e-4, opts.budget);
+    let rigid_meshes: &[usize] = if opts.quick { &[50] } else { &[40, 50, 60, 80] };
+    for &n in rigid_meshes {
+        push(MethodSpec::Implicit, RIGID_ROLE, n, 1e-3, opts.budget);
+    }
     let converged = rows[0].tip;
     for r in &mut rows {
         r.err_ours = match (r.tip, converged) {
@@ -822,7 +843,7 @@ fn targets(r: &Report) -> Vec<Target> {
             let best = f
                 .rows
                 .iter()
-                .filter(|x| x.role == "sweep" && x.run.completed())
+                .filter(|x| x.role.starts_with("sweep") && x.run.completed())
                 .filter(|x| x.err_given.is_some_and(|e| e <= 1e-3))
                 .max_by(|a, b| {
                     a.run
@@ -842,13 +863,14 @@ fn targets(r: &Report) -> Vec<Target> {
                     what: "free steel wire under gravity, 1 s".into(),
                     target: "tip within 1 mm of (0.7145, −0.3402) m at ≥ 10× real time".into(),
                     measured: format!(
-                        "{}× real time in CPU time ({}× wall) at {:.2} mm ({} elements, {} rtol {:.0e}){conv}",
+                        "{}× real time in CPU time ({}× wall) at {:.2} mm ({} elements, {} rtol {:.0e}, {}){conv}",
                         fmt_g(x.run.realtime_factor_cpu()),
                         fmt_g(x.run.realtime_factor()),
                         x.err_given.unwrap() * 1e3,
                         x.run.elements,
                         x.method,
-                        x.rtol
+                        x.rtol,
+                        x.role.trim_start_matches("sweep").trim_start_matches(": ")
                     ),
                     met: Some(x.run.realtime_factor_cpu() >= 10.0),
                 },
@@ -903,6 +925,7 @@ fn main() {
         fmu: None,
         scaling: Vec::new(),
         scaling_duration: 0.0,
+        reductions: Vec::new(),
         targets: Vec::new(),
         total_wall: 0.0,
     };
@@ -927,6 +950,12 @@ fn main() {
         let (rows, d) = run_scaling(&opts, &t0);
         report.scaling = rows;
         report.scaling_duration = d;
+    }
+    if opts.selected("reductions") {
+        report.reductions =
+            reductions::run_all(load_scene, opts.quick, opts.budget, |what, run| {
+                progress(&t0, what, run)
+            });
     }
     report.targets = targets(&report);
     report.total_wall = t0.elapsed().as_secs_f64();

@@ -7,16 +7,18 @@
 use crate::geometry::ProjectionHint;
 use crate::integrator::constraints::{self, Link};
 use crate::integrator::explicit::BogackiShampine;
-use crate::integrator::tr_bdf2::TrBdf2;
+use crate::integrator::quasi_static::QuasiStatic;
+use crate::integrator::tr_bdf2::{StepperCache, TrBdf2};
 use crate::integrator::QuadratureRates;
 use crate::integrator::{
     IntegrationError, IntegratorState, IntegratorStats, MechanicalSystem, NodeStates,
 };
 use crate::linalg::{BlockTridiagonal, BlockTridiagonalLu};
 use crate::math::{exp_so3, orthonormalize};
+use crate::model::natural_frequency::{self, Criterion};
 use crate::model::{BroadPhaseAnchor, MotionSource, WireModel};
 use crate::outputs::{LoadCells, Outputs};
-use crate::scene::{Method, ValidatedScene};
+use crate::scene::{Method, PlaneOfMotion, Switch, ValidatedScene};
 use nalgebra::{Matrix3, Vector3};
 
 /// A failure of the engine, typed so that the FMU can map it onto a status.
@@ -37,6 +39,8 @@ pub enum EngineError {
 enum Stepper {
     Implicit(Box<TrBdf2>),
     Explicit(Box<BogackiShampine>),
+    /// No inertia ([`crate::integrator::quasi_static`], docs/quasi_static.md).
+    QuasiStatic(Box<QuasiStatic>),
 }
 
 /// Complete restorable state of a [`Simulation`].
@@ -48,10 +52,14 @@ pub struct Snapshot {
     hints: Vec<Option<ProjectionHint>>,
     /// Broad-phase anchors of the contact sites (see [`crate::model::BroadPhaseAnchor`]).
     anchors: Vec<Option<BroadPhaseAnchor>>,
+    /// The planar model was still in use (it is dropped for good when the motion leaves the plane).
+    planar: bool,
+    /// TR-BDF2's tangents and iteration matrix (None: another stepper, or nothing to keep).
+    cache: Option<StepperCache>,
 }
 
 /// Version tag of [`Snapshot::to_bytes`]; bumped whenever the layout changes.
-pub const SNAPSHOT_VERSION: u32 = 2;
+pub const SNAPSHOT_VERSION: u32 = 3;
 const SNAPSHOT_MAGIC: &[u8; 4] = b"IITS";
 
 impl Snapshot {
@@ -66,6 +74,7 @@ impl Snapshot {
             st.h_next,
             self.theta_out,
             self.twist_prev,
+            if self.planar { 1.0 } else { 0.0 },
         ];
         for i in 0..n {
             f.extend(st.nodes.x[i].iter());
@@ -86,10 +95,26 @@ impl Snapshot {
                 None => f.extend([0.0; 5]),
             }
         }
-        let mut out = Vec::with_capacity(16 + 8 * f.len());
+        let before_cache = f.len();
+        if let Some(c) = &self.cache {
+            let (k, cm, lu, lu_red, hd, valid) = c.parts();
+            let flag = |b: bool| if b { 1.0 } else { 0.0 };
+            f.extend([hd, flag(valid), flag(c.planar())]);
+            k.write_f64s(&mut f);
+            cm.write_f64s(&mut f);
+            lu.write_f64s(&mut f);
+            lu_red.write_f64s(&mut f);
+        }
+        let cache_len = f.len() - before_cache;
+        let mut out = Vec::with_capacity(24 + 8 * f.len());
         out.extend_from_slice(SNAPSHOT_MAGIC);
         out.extend_from_slice(&SNAPSHOT_VERSION.to_le_bytes());
-        for count in [n as u32, st.lambda.len() as u32, self.hints.len() as u32] {
+        for count in [
+            n as u32,
+            st.lambda.len() as u32,
+            self.hints.len() as u32,
+            cache_len as u32,
+        ] {
             out.extend_from_slice(&count.to_le_bytes());
         }
         for x in f {
@@ -100,7 +125,7 @@ impl Snapshot {
 
     /// Inverse of [`Snapshot::to_bytes`]; rejects a wrong magic, version or size.
     pub fn from_bytes(bytes: &[u8]) -> Result<Snapshot, String> {
-        if bytes.len() < 20 || &bytes[0..4] != SNAPSHOT_MAGIC {
+        if bytes.len() < 24 || &bytes[0..4] != SNAPSHOT_MAGIC {
             return Err("not an InstrumentInTube state (bad magic)".into());
         }
         let word = |k: usize| u32::from_le_bytes(bytes[4 + 4 * k..8 + 4 * k].try_into().unwrap());
@@ -110,21 +135,26 @@ impl Snapshot {
                 "serialized state version {version}, this FMU reads version {SNAPSHOT_VERSION}"
             ));
         }
-        let (n, nl, nh) = (word(1) as usize, word(2) as usize, word(3) as usize);
+        let (n, nl, nh, nc) = (
+            word(1) as usize,
+            word(2) as usize,
+            word(3) as usize,
+            word(4) as usize,
+        );
         // One broad-phase anchor per contact site, as many as hints.
-        let count = 6 + 18 * n + nl + 8 * nh;
-        if bytes.len() != 20 + 8 * count {
+        let count = 7 + 18 * n + nl + 8 * nh + nc;
+        if bytes.len() != 24 + 8 * count {
             return Err(format!(
                 "serialized state has {} bytes, expected {}",
                 bytes.len(),
-                20 + 8 * count
+                24 + 8 * count
             ));
         }
-        let f: Vec<f64> = bytes[20..]
+        let f: Vec<f64> = bytes[24..]
             .chunks_exact(8)
             .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
             .collect();
-        let mut k = 6;
+        let mut k = 7;
         let mut take = |m: usize| {
             let s = &f[k..k + m];
             k += m;
@@ -156,6 +186,32 @@ impl Snapshot {
                 })
             })
             .collect();
+        let planar = f[6] != 0.0;
+        let cache = if nc > 0 {
+            let mut it = take(nc).into_iter();
+            let hd = it.next().ok_or("truncated iteration cache")?;
+            let valid = it.next().ok_or("truncated iteration cache")? != 0.0;
+            let cache_planar = it.next().ok_or("truncated iteration cache")? != 0.0;
+            let bad = || "corrupt iteration cache in the serialized state".to_string();
+            let k = BlockTridiagonal::<6>::read_f64s(n, &mut it).ok_or_else(bad)?;
+            let c = BlockTridiagonal::<6>::read_f64s(n, &mut it).ok_or_else(bad)?;
+            let lu = BlockTridiagonalLu::<7>::read_f64s(n, &mut it).ok_or_else(bad)?;
+            let lu_red = BlockTridiagonalLu::<4>::read_f64s(n, &mut it).ok_or_else(bad)?;
+            if it.next().is_some() {
+                return Err(bad());
+            }
+            Some(StepperCache::from_parts(
+                k,
+                c,
+                lu,
+                lu_red,
+                hd,
+                valid,
+                cache_planar,
+            ))
+        } else {
+            None
+        };
         let state = IntegratorState {
             t: f[0],
             nodes,
@@ -169,6 +225,8 @@ impl Snapshot {
             twist_prev: f[5],
             hints,
             anchors,
+            planar,
+            cache,
         })
     }
 
@@ -183,6 +241,8 @@ pub struct Simulation {
     scene: ValidatedScene,
     model: WireModel,
     stepper: Stepper,
+    /// The quasi-static criterion, when `fidelity.quasi_static` was `auto` with known inputs.
+    criterion: Option<Criterion>,
     state: IntegratorState,
     cells: LoadCells,
     tip_x0: Vector3<f64>,
@@ -203,19 +263,38 @@ impl Simulation {
     /// Builds the model with the scene's own input profiles and brings it to static equilibrium.
     pub fn new(scene: &ValidatedScene) -> Result<Self, EngineError> {
         let model = WireModel::from_scene(scene);
-        Self::from_model(scene, model)
+        Self::from_model(scene, model, true)
     }
 
     /// As [`Simulation::new`] with an external source of proximal motion (the FMU's inputs).
+    /// The inputs are not known in advance, so `fidelity.quasi_static: "auto"` means dynamic here
+    /// (`"on"` forces the quasi-static stepper).
     pub fn with_motion(
         scene: &ValidatedScene,
         motion: Box<dyn MotionSource>,
     ) -> Result<Self, EngineError> {
         let model = WireModel::new(scene, motion);
-        Self::from_model(scene, model)
+        Self::from_model(scene, model, false)
     }
 
-    fn from_model(scene: &ValidatedScene, mut model: WireModel) -> Result<Self, EngineError> {
+    /// As [`Simulation::new`] with `motion` standing in for the scene's own input profiles (the
+    /// same motion, e.g. wrapped by a benchmark's watchdog): `fidelity` `auto` is decided from the
+    /// scene's profiles as in [`Simulation::new`].
+    pub fn with_scene_motion(
+        scene: &ValidatedScene,
+        motion: Box<dyn MotionSource>,
+    ) -> Result<Self, EngineError> {
+        let model = WireModel::new(scene, motion);
+        Self::from_model(scene, model, true)
+    }
+
+    /// `profiles_known`: the motion is the scene's own profiles (so `quasi_static: "auto"` can be
+    /// decided from their frequencies); false for an external source.
+    fn from_model(
+        scene: &ValidatedScene,
+        mut model: WireModel,
+        profiles_known: bool,
+    ) -> Result<Self, EngineError> {
         let cells =
             LoadCells::new(scene.platform.a, scene.platform.b).ok_or(EngineError::Platform {
                 a: scene.platform.a,
@@ -242,7 +321,47 @@ impl Simulation {
                 "wire.axially_rigid needs solver.method \"implicit\": the explicit reference integrates unconstrained ODEs only".into(),
             ));
         }
+        if scene.fidelity.quasi_static == Switch::On && scene.solver.method == Method::Explicit {
+            return Err(EngineError::Model(
+                "fidelity.quasi_static \"on\" needs solver.method \"implicit\": the quasi-static mode solves implicit equilibrium equations; the explicit reference integrates the dynamics".into(),
+            ));
+        }
+        // A run that starts out of equilibrium (`initial_state: "laid_out"`, a drop test) is about
+        // its transient: dynamic.
+        let criterion = if scene.fidelity.quasi_static == Switch::Auto
+            && profiles_known
+            && scene.solver.method == Method::Implicit
+            && scene.solver.start_in_equilibrium
+        {
+            // f₁ of the full 3-D model, also for a run that starts planar: it drops to 3-D at the
+            // first proximal rotation, and the out-of-plane modes can be the lower ones (chapter-5
+            // wire: 1.40 Hz out of plane, 1.49 Hz in plane). For a run that stays planar this is
+            // conservative.
+            let plane = model.plane_of_motion();
+            model.set_plane_of_motion(None);
+            let nf = natural_frequency::lowest_natural_frequency(&mut model, 0.0, &nodes, &lambda);
+            model.set_plane_of_motion(plane);
+            let nf = nf.map_err(EngineError::Model)?;
+            Some(Criterion::new(
+                nf.f1,
+                natural_frequency::input_frequency(&scene.inputs),
+                natural_frequency::is_dissipative(scene),
+                natural_frequency::inertia_ratio(scene),
+            ))
+        } else {
+            None
+        };
+        let quasi_static = match scene.fidelity.quasi_static {
+            Switch::On => true,
+            Switch::Off => false,
+            Switch::Auto => criterion.is_some_and(|c| c.quasi_static),
+        };
         let stepper = match scene.solver.method {
+            Method::Implicit if quasi_static => {
+                let mut m = QuasiStatic::new(scene.solver, n);
+                m.jacobian_reuse = scene.fidelity.jacobian_reuse;
+                Stepper::QuasiStatic(Box::new(m))
+            }
             Method::Implicit => {
                 let mut m = TrBdf2::new(scene.solver, n);
                 m.jacobian_reuse = scene.fidelity.jacobian_reuse;
@@ -266,6 +385,7 @@ impl Simulation {
             scene: scene.clone(),
             model,
             stepper,
+            criterion,
             state,
             cells,
             tip_x0,
@@ -298,18 +418,39 @@ impl Simulation {
         match &self.stepper {
             Stepper::Implicit(s) => s.stats,
             Stepper::Explicit(s) => s.stats,
+            Stepper::QuasiStatic(s) => s.stats,
         }
     }
 
-    /// Replaces the proximal motion source (forgets cached tangents).
+    /// True when the run uses the quasi-static stepper (no inertia).
+    pub fn quasi_static(&self) -> bool {
+        matches!(self.stepper, Stepper::QuasiStatic(_))
+    }
+
+    /// How `fidelity.quasi_static: "auto"` was decided (f₁, input frequency); None when the
+    /// switch was `on`/`off`, the inputs come from outside (FMU) or the method is explicit.
+    pub fn quasi_static_criterion(&self) -> Option<Criterion> {
+        self.criterion
+    }
+
+    /// Replaces the proximal motion source. TR-BDF2 keeps its tangents and iteration matrix: the
+    /// new motion continues the old one (the FMU's C¹ input segments), Newton's convergence
+    /// monitor refreshes them when they no longer serve, and they are part of the snapshot, so a
+    /// rollback still repeats the run bit for bit (forgetting them at every communication point
+    /// cost a fresh Jacobian per 1 ms step: 125 against 85 µs per fmi2DoStep). The other
+    /// steppers forget their caches.
     pub fn set_motion(&mut self, motion: Box<dyn MotionSource>) {
         self.model.set_motion(motion);
-        self.invalidate_caches();
+        if !matches!(self.stepper, Stepper::Implicit(_)) {
+            self.invalidate_caches();
+        }
     }
 
     fn invalidate_caches(&mut self) {
-        if let Stepper::Implicit(s) = &mut self.stepper {
-            s.invalidate();
+        match &mut self.stepper {
+            Stepper::Implicit(s) => s.invalidate(),
+            Stepper::QuasiStatic(s) => s.invalidate(),
+            Stepper::Explicit(_) => {}
         }
     }
 
@@ -320,10 +461,21 @@ impl Simulation {
         let max_chunk = self.scene.solver.max_step.max(1e-6) * 4.0;
         while self.state.t < t_end {
             let t_next = (self.state.t + max_chunk).min(t_end);
+            if self.model.plane_of_motion().is_some()
+                && !self
+                    .model
+                    .motion()
+                    .rotation_is_zero_on(self.state.t, t_next)
+            {
+                // The proximal rotation leaves the plane: the full model from here on (exact, a
+                // planar state is a 3-D state).
+                self.model.leave_plane();
+            }
             let before = self.snapshot();
             let res = match &mut self.stepper {
                 Stepper::Implicit(s) => s.advance(&mut self.model, &mut self.state, t_next),
                 Stepper::Explicit(s) => s.advance(&mut self.model, &mut self.state, t_next),
+                Stepper::QuasiStatic(s) => s.advance(&mut self.model, &mut self.state, t_next),
             };
             if let Err(e) = res {
                 self.restore(&before)?;
@@ -340,6 +492,11 @@ impl Simulation {
             twist_prev: self.model.tip_twist().1,
             hints: self.model.hints().to_vec(),
             anchors: self.model.broad_phase_anchors().to_vec(),
+            planar: self.model.plane_of_motion().is_some(),
+            cache: match &self.stepper {
+                Stepper::Implicit(s) => Some(s.cache()),
+                _ => None,
+            },
         }
     }
 
@@ -358,7 +515,15 @@ impl Simulation {
         self.model.set_tip_twist(snap.theta_out, snap.twist_prev);
         self.model.set_hints(&snap.hints);
         self.model.set_broad_phase_anchors(&snap.anchors);
-        self.invalidate_caches();
+        self.model
+            .set_plane_of_motion(self.scene.fidelity.planar.filter(|_| snap.planar));
+        let plane = self.model.plane_of_motion();
+        match (&mut self.stepper, &snap.cache) {
+            (Stepper::Implicit(s), Some(c)) => {
+                s.set_cache(c, plane);
+            }
+            _ => self.invalidate_caches(),
+        }
         Ok(())
     }
 
@@ -482,6 +647,24 @@ pub fn static_equilibrium_with(
     result
 }
 
+/// The planar model's stiffness has no out-of-plane rows or columns: put the diagonal's scale on
+/// the out-of-plane translation (along the normal) and rotations (about e1, e2) of every node, so
+/// that their (zero) correction is determined.
+fn hold_out_of_plane(a: &mut BlockTridiagonal<7>, plane: &PlaneOfMotion) {
+    let n = plane.normal;
+    let hold_x = n * n.transpose();
+    let hold_r = plane.e1 * plane.e1.transpose() + plane.e2 * plane.e2.transpose();
+    for i in 0..a.n_blocks() {
+        let d = a.diag_mut(i);
+        let scale_x = d.fixed_view::<3, 3>(0, 0).amax().max(1.0);
+        let scale_r = d.fixed_view::<3, 3>(3, 3).amax().max(1e-6);
+        let mut dx = d.fixed_view_mut::<3, 3>(0, 0);
+        dx += hold_x * scale_x;
+        let mut dr = d.fixed_view_mut::<3, 3>(3, 3);
+        dr += hold_r * scale_r;
+    }
+}
+
 fn solve_static(
     model: &mut WireModel,
     nodes: &mut NodeStates,
@@ -576,6 +759,9 @@ fn solve_static(
                         .fixed_view_mut::<6, 6>(0, 0)
                         .copy_from(&(-k.lower(i + 1)));
                 }
+            }
+            if let Some(plane) = model.plane_of_motion() {
+                hold_out_of_plane(&mut a, &plane);
             }
             constraints::add_blocks(&mut a, lengths.as_ref().map(|_| &links[..]), &lambda, 1.0);
             if let Err(e) = lu.factor(&a) {

@@ -137,3 +137,169 @@ fn jacobian_reuse_off_refreshes_every_step_and_agrees_within_the_tolerance() {
     );
     assert!(worst < 1e-3, "{} differs by {worst:e}", COLUMNS[col].0);
 }
+
+/// Largest |a − b| over every output column and sample, relative to that column's largest |value|
+/// in `b` (plus 1e-12 absolute, for columns that stay at round-off, e.g. out-of-plane forces),
+/// and which column.
+fn worst_difference_all(a: &[Vec<f64>], b: &[Vec<f64>]) -> (f64, usize) {
+    let mut out = (0.0, 0);
+    for col in 0..COLUMNS.len() {
+        let scale = b.iter().map(|r| r[col].abs()).fold(0.0, f64::max);
+        let d = a
+            .iter()
+            .zip(b)
+            .map(|(x, y)| (x[col] - y[col]).abs() / (scale + 1e-12))
+            .fold(0.0, f64::max);
+        if d > out.0 {
+            out = (d, col);
+        }
+    }
+    out
+}
+
+#[test]
+fn planar_model_equals_the_3d_model_on_planar_scenes() {
+    // The 90° arc with the tip spring (rigid wire), the chapter-2 arc insertion (nodal contact,
+    // elastic wire), the chapter-2 Bézier tube and the free wire falling in the XZ plane.
+    for (name, duration) in [
+        ("ch4_translation.json", 1.0),
+        ("ch2_insertion_arc.json", 20.0),
+        ("ch2_fine_manipulation_bezier.json", 0.5),
+        ("free_wire_gravity.json", 1.0),
+    ] {
+        let mut planar = scene(name);
+        // The dynamic model in both runs (the quasi-static reduction is tested on its own).
+        planar.fidelity.quasi_static = Switch::Off;
+        let v = planar.validate().unwrap();
+        let plane = v
+            .fidelity
+            .planar
+            .unwrap_or_else(|| panic!("{name}: auto is planar"));
+        let mut full = planar.clone();
+        full.fidelity.planar = Switch::Off;
+        assert!(full.validate().unwrap().fidelity.planar.is_none());
+        let dt = duration / 100.0;
+        let (a, sa) = run(&planar, duration, dt);
+        let (b, sb) = run(&full, duration, dt);
+        let (worst, col) = worst_difference_all(&a, &b);
+        println!(
+            "{name}: plane normal {:?}; planar {} steps, 3-D {} steps; largest output difference {worst:.2e} of its column's range ({})",
+            plane.normal.as_slice(),
+            sa.steps,
+            sb.steps,
+            COLUMNS[col].0
+        );
+        assert!(
+            worst <= 1e-6,
+            "{name}: planar and 3-D differ in {} by {worst:e} (relative)",
+            COLUMNS[col].0
+        );
+    }
+}
+
+#[test]
+fn planar_model_drops_to_3d_when_the_rotation_starts() {
+    // Chapter 5: translation from t = 0, the rotation from t = 1.75 s (Eq. 5.15).
+    let mut planar = scene("ch5_combined.json");
+    planar.fidelity.planar = Switch::On;
+    planar.fidelity.quasi_static = Switch::Off;
+    let v = planar.validate().unwrap();
+    let mut sim = Simulation::new(&v).unwrap();
+    sim.advance_to(1.7).unwrap();
+    assert!(
+        sim.model().plane_of_motion().is_some(),
+        "planar before the rotation"
+    );
+    sim.advance_to(1.8).unwrap();
+    assert!(
+        sim.model().plane_of_motion().is_none(),
+        "3-D once it rotates"
+    );
+    let mut full = planar.clone();
+    full.fidelity.planar = Switch::Off;
+    let (a, _) = run(&planar, 2.5, 0.025);
+    let (b, _) = run(&full, 2.5, 0.025);
+    // While planar (t ≤ 1.75 s, the first 70 samples): the same as the 3-D model.
+    let split = 70;
+    let (worst, col) = worst_difference_all(&a[..split], &b[..split]);
+    // From the switch on both are the 3-D model; they start from states that differ by the 3-D
+    // run's round-off out of the plane, and this stick-slip run carries a round-off-sized change
+    // on like the same run with its tolerance changed by one part in a million does.
+    let mut nudged = full.clone();
+    nudged.solver.rtol *= 1.000001;
+    let (c, _) = run(&nudged, 2.5, 0.025);
+    let (after, col_after) = worst_difference(&a[split..], &b[split..]);
+    let (sensitivity, _) = worst_difference(&c[split..], &b[split..]);
+    println!(
+        "ch5_combined, planar until 1.75 s then 3-D, against 3-D throughout: up to 1.75 s largest output difference {worst:.2e} ({}); after it {after:.2e} ({}), a 1e-6 change of rtol: {sensitivity:.2e}",
+        COLUMNS[col].0, COLUMNS[col_after].0
+    );
+    assert!(worst <= 1e-6, "{} differs by {worst:e}", COLUMNS[col].0);
+    assert!(
+        after < 5.0 * sensitivity.max(1e-8),
+        "after the switch {} differs by {after:e}, more than round-off does ({sensitivity:e})",
+        COLUMNS[col_after].0
+    );
+}
+
+#[test]
+fn planar_model_is_refused_where_the_motion_leaves_the_plane() {
+    let base =
+        r#""wire": { "diameter": 5e-4, "length": 0.3, "E": 2e11, "G": 8e10, "density": 7800 }"#;
+    let parse = |extra: &str| Scene::from_json_str(&format!("{{ {base}, {extra} }}")).unwrap();
+    // A tube bending in Y, then in Z: not planar; auto takes the 3-D model, on is an error.
+    let bends = r#""tube": { "inner_radius": 1e-3, "transition": 2e-4, "wall_stiffness": 1e4, "wall_damping": 1.0, "segments": [ { "type": "line", "length": 0.1 }, { "type": "arc", "radius": 0.2, "angle": 0.5, "bend_direction": [0, 1, 0] }, { "type": "arc", "radius": 0.2, "angle": 0.5, "bend_direction": [0, 0, 1] } ] }"#;
+    let v = parse(bends).validate();
+    assert!(v
+        .as_ref()
+        .map_err(|e| e.to_string())
+        .unwrap()
+        .fidelity
+        .planar
+        .is_none());
+    let err = parse(&format!(r#"{bends}, "fidelity": {{ "planar": "on" }}"#))
+        .validate()
+        .unwrap_err();
+    assert!(
+        err.to_string().contains("fidelity.planar") && err.to_string().contains("not planar"),
+        "{err}"
+    );
+    // A planar tube in XY with gravity along Z: gravity leaves the plane.
+    let arc = r#""tube": { "inner_radius": 1e-3, "transition": 2e-4, "wall_stiffness": 1e4, "wall_damping": 1.0, "segments": [ { "type": "line", "length": 0.1 }, { "type": "arc", "radius": 0.2, "angle": 0.5, "bend_direction": [0, 1, 0] } ] }"#;
+    let v = parse(&format!(r#"{arc}, "gravity": [0, 0, -9.81]"#))
+        .validate()
+        .unwrap();
+    assert!(v.fidelity.planar.is_none());
+    let v = parse(&format!(r#"{arc}, "gravity": [0, -9.81, 0]"#))
+        .validate()
+        .unwrap();
+    assert_eq!(
+        v.fidelity.planar.unwrap().normal.as_slice(),
+        &[0.0, 0.0, 1.0]
+    );
+    // No tube, gravity along −Z: the wire falls in the XZ plane.
+    let v = parse(r#""gravity": [0, 0, -9.81]"#).validate().unwrap();
+    assert_eq!(
+        v.fidelity.planar.unwrap().normal.as_slice(),
+        &[0.0, 1.0, 0.0]
+    );
+    // An out-of-plane tip load (an FMU input) drops the model to 3-D.
+    let v = parse(arc).validate().unwrap();
+    let mut sim = Simulation::new(&v).unwrap();
+    sim.model_mut().set_tip_load(
+        nalgebra::Vector3::new(0.1, 0.2, 0.0),
+        nalgebra::Vector3::zeros(),
+    );
+    assert!(
+        sim.model().plane_of_motion().is_some(),
+        "in-plane tip force"
+    );
+    sim.model_mut().set_tip_load(
+        nalgebra::Vector3::new(0.0, 0.0, 0.01),
+        nalgebra::Vector3::zeros(),
+    );
+    assert!(
+        sim.model().plane_of_motion().is_none(),
+        "force along the normal"
+    );
+}

@@ -7,7 +7,7 @@
 //! absolute tolerances stay at the scene's values (1e-7 m, 1e-5 m/s: the schema defaults).
 
 use super::metrics::TargetMetric;
-use instrument_in_tube::scene::Scene;
+use instrument_in_tube::scene::{Scene, Switch};
 
 /// Relative tolerances of the implicit sweep (issue 5: 1e-2 … 1e-7).
 pub const IMPLICIT_TOLS: &[f64] = &[1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7];
@@ -42,6 +42,10 @@ pub struct Variant {
     pub explicit_note: &'static str,
     /// Also run the reference on a mesh [`REFINE`] times finer (discretisation error).
     pub fine_mesh: bool,
+    /// Edits of the reference runs (reference, check, fine mesh) on top of `apply`: the variant
+    /// runs as the engine chooses (`fidelity` auto), its reference is the full model, so that
+    /// the errors include what a reduction (the quasi-static mode) changes.
+    pub reference: fn(&mut Scene),
 }
 
 /// A benchmark scene.
@@ -63,6 +67,23 @@ pub struct Case {
 
 fn as_shipped(_: &mut Scene) {}
 
+/// The full model: dynamic (no quasi-static mode) and 3-D (no planar model).
+pub fn full_model(s: &mut Scene) {
+    s.fidelity.quasi_static = Switch::Off;
+    s.fidelity.planar = Switch::Off;
+}
+
+/// The dynamic model (fidelity `quasi_static` off).
+fn dynamic(s: &mut Scene) {
+    s.fidelity.quasi_static = Switch::Off;
+}
+
+/// Elastic and dynamic: the explicit method integrates the dynamics only.
+fn elastic_dynamic(s: &mut Scene) {
+    elastic(s);
+    dynamic(s);
+}
+
 /// Elongation allowed (EA = E·A of the scene's material): the explicit reference method
 /// integrates unconstrained ODEs only, so this is the model both methods can run.
 fn elastic(s: &mut Scene) {
@@ -82,21 +103,33 @@ pub fn cases() -> Vec<Case> {
             variants: vec![
                 Variant {
                     key: "shipped",
-                    note: "as shipped: axially rigid wire (thesis §4.3)",
+                    note: "as shipped: axially rigid wire (thesis §4.3); fidelity auto runs it quasi-statically on the planar model (1 Hz input against f₁ = 228 Hz); errors against the full dynamic 3-D model",
                     apply: as_shipped,
                     implicit_tols: IMPLICIT_TOLS,
                     explicit_tols: &[],
                     explicit_note: "explicit: not applicable (an axially rigid wire needs the implicit method)",
                     fine_mesh: true,
+                    reference: full_model,
+                },
+                Variant {
+                    key: "dynamic",
+                    note: "as shipped with fidelity.quasi_static off: the dynamic model (planar)",
+                    apply: dynamic,
+                    implicit_tols: IMPLICIT_TOLS_SHORT,
+                    explicit_tols: &[],
+                    explicit_note: "explicit: not applicable (an axially rigid wire needs the implicit method)",
+                    fine_mesh: false,
+                    reference: full_model,
                 },
                 Variant {
                     key: "elastic",
-                    note: "elongation allowed (EA = 39.3 kN), so that the explicit method can run it",
-                    apply: elastic,
+                    note: "elongation allowed (EA = 39.3 kN), dynamic, so that the explicit method can run it",
+                    apply: elastic_dynamic,
                     implicit_tols: IMPLICIT_TOLS_SHORT,
                     explicit_tols: EXPLICIT_TOLS,
                     explicit_note: "",
                     fine_mesh: false,
+                    reference: full_model,
                 },
             ],
             thesis: "SPACAR, explicit RK3 with variable step at a relative error bound of 1e-4 (§4.2.1: \"a larger value leads to instability\"); no run times reported. Backlash at x_in = 0: 0.6 mm with the spring (§4.3.1)",
@@ -118,6 +151,7 @@ pub fn cases() -> Vec<Case> {
                     explicit_tols: &[],
                     explicit_note: "explicit: not applicable (an axially rigid wire needs the implicit method)",
                     fine_mesh: true,
+                    reference: full_model,
                 },
                 Variant {
                     key: "elastic",
@@ -127,6 +161,7 @@ pub fn cases() -> Vec<Case> {
                     explicit_tols: EXPLICIT_TOLS,
                     explicit_note: "",
                     fine_mesh: false,
+                    reference: full_model,
                 },
             ],
             thesis: "\"The simulations for rotational input were computationally very heavy and were taking hours and even days in some cases\" (§6.2.1); 10 Hz was chosen because \"the simulation is faster\" (§4.3.2). Lag θ_out − θ_in (Fig. 4.14): of the order of ±0.2° at μ = 0 and ±0.4° at μ = 1 (μ = 0.2 in between, not stated)",
@@ -147,6 +182,7 @@ pub fn cases() -> Vec<Case> {
                 explicit_tols: EXPLICIT_TOLS,
                 explicit_note: "",
                 fine_mesh: true,
+                reference: full_model,
             }],
             thesis: "no run times or integrator settings reported for chapter 5",
         },
@@ -169,6 +205,7 @@ pub fn cases() -> Vec<Case> {
                 explicit_tols: EXPLICIT_TOLS,
                 explicit_note: "",
                 fine_mesh: true,
+                reference: full_model,
             }],
             thesis: "SPACAR, Shampine–Gordon multistep at an error tolerance of 5e-7, initial step 1e-3 s (§2.2.1); 10 elements chosen from a 6–20 element convergence study (§2.3.1); no run times reported",
         },

@@ -162,6 +162,7 @@ pub struct Report {
     pub fmu: Option<Result<super::fmu::StepTiming, String>>,
     pub scaling: Vec<ScalingRow>,
     pub scaling_duration: f64,
+    pub reductions: Vec<super::reductions::ReductionRow>,
     pub targets: Vec<Target>,
     pub total_wall: f64,
 }
@@ -534,6 +535,9 @@ pub fn markdown(r: &Report) -> String {
     }
     if !r.scaling.is_empty() {
         scaling_markdown(&mut out, &r.scaling, r.scaling_duration);
+    }
+    if !r.reductions.is_empty() {
+        super::reductions::markdown(&mut out, &r.reductions);
     }
     let _ = writeln!(out, "![work-precision](benchmarks.png)\n");
     let _ = writeln!(out, "{END_MARKER}");

@@ -113,6 +113,9 @@ impl MotionSource for Watchdog {
     fn breakpoints(&self, t0: f64, t1: f64, out: &mut Vec<f64>) {
         self.inner.breakpoints(t0, t1, out);
     }
+    fn rotation_is_zero_on(&self, t0: f64, t1: f64) -> bool {
+        self.inner.rotation_is_zero_on(t0, t1)
+    }
 }
 
 /// The outputs the benchmark compares, at one sample time.
@@ -271,7 +274,7 @@ pub fn simulate(scene: &Scene, duration: f64, dt: f64, budget: f64) -> Run {
     let elements = valid.wire.element_lengths.len();
     let deadline = Deadline::new();
     let motion = Watchdog::new(&valid, deadline.clone());
-    let mut sim = match Simulation::with_motion(&valid, Box::new(motion)) {
+    let mut sim = match Simulation::with_scene_motion(&valid, Box::new(motion)) {
         Ok(s) => s,
         Err(e) => {
             let mut r = Run::not_run(Status::Failed(e.to_string()), duration);

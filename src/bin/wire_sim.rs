@@ -82,6 +82,7 @@ fn run(args: &Args) -> Result<(), String> {
     w.flush().map_err(|e| e.to_string())?;
     let st = sim.stats();
     if !args.quiet {
+        eprintln!("mode: {}", mode_line(&sim));
         eprintln!(
             "done: {duration} s simulated in {:.3} s wall; {} steps ({} rejected, {} Newton failures), {} Newton iterations ({} shortened, {} backtracked), {} tangent evaluations -> {}",
             started.elapsed().as_secs_f64(),
@@ -96,6 +97,26 @@ fn run(args: &Args) -> Result<(), String> {
         );
     }
     Ok(())
+}
+
+/// "quasi-static" or "dynamic", with the criterion's numbers when `auto` decided it.
+fn mode_line(sim: &Simulation) -> String {
+    let mode = if sim.quasi_static() {
+        "quasi-static"
+    } else {
+        "dynamic"
+    };
+    match sim.quasi_static_criterion() {
+        Some(c) => format!(
+            "{mode} (auto: input {:.4} Hz, lowest natural frequency {:.4} Hz, quasi-static when input <= f1/{}; input inertia / tip preload {:.2e}{})",
+            c.f_input,
+            c.f1,
+            instrument_in_tube::model::natural_frequency::FREQUENCY_RATIO,
+            c.inertia_ratio,
+            if c.dissipative { "" } else { "; nothing dissipates: dynamic" }
+        ),
+        None => mode.to_string(),
+    }
 }
 
 fn main() -> ExitCode {

@@ -84,6 +84,11 @@ impl MotionSource for StepMotion {
             rotation: self.rotation.sample(t),
         }
     }
+    /// The cubic of the step is zero when its end values and slopes are.
+    fn rotation_is_zero_on(&self, _t0: f64, _t1: f64) -> bool {
+        let r = &self.rotation;
+        r.p0 == 0.0 && r.v0 == 0.0 && r.p1 == 0.0 && r.v1 == 0.0
+    }
 }
 
 /// What is known of one input channel at a communication point.

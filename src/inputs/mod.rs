@@ -101,6 +101,33 @@ impl Default for Profile {
 }
 
 impl Profile {
+    /// True when the profile is identically zero (position, velocity, acceleration) on
+    /// [0, `t1`]: `zero`, a zero amplitude, speed or distance, or a start at or after `t1`.
+    pub fn is_zero_until(&self, t1: f64) -> bool {
+        match self {
+            Profile::Zero {} => true,
+            &Profile::Sine {
+                amplitude,
+                frequency,
+                start_time,
+            }
+            | &Profile::CosineOffset {
+                amplitude,
+                frequency,
+                start_time,
+            } => amplitude == 0.0 || frequency == 0.0 || start_time >= t1,
+            &Profile::ConstantSpeed {
+                speed, start_time, ..
+            } => speed == 0.0 || start_time >= t1,
+            &Profile::Insertion {
+                distance,
+                start_time,
+                ..
+            } => distance == 0.0 || start_time >= t1,
+            Profile::Sum { terms } => terms.iter().all(|p| p.is_zero_until(t1)),
+        }
+    }
+
     /// Position, velocity and acceleration at time `t` (exact derivatives, not finite differences).
     ///
     /// Every profile is at rest at zero before its `start_time`. At a breakpoint (see

@@ -9,6 +9,7 @@
 //! block-tridiagonal in the node index (6×6 blocks), as for a chain of beam elements.
 
 use crate::linalg::BlockTridiagonal;
+use crate::scene::PlaneOfMotion;
 use nalgebra::{Matrix3, Vector2, Vector3};
 
 /// Rates of the system's two scalar quadratures, integrated with the method's weights: [0] is
@@ -88,6 +89,14 @@ pub trait MechanicalSystem {
     /// regularised friction); the integrator scales the correction by α. Default 1.
     fn newton_step_limit(&self, _dv: &[Vector3<f64>], _dw: &[Vector3<f64>]) -> f64 {
         1.0
+    }
+    /// The plane the system's motion is confined to when it runs as a planar model (three
+    /// degrees of freedom per node: the translations along `e1`, `e2` and the rotation about
+    /// `normal`); None for the full 3-D model. A planar system's loads have no out-of-plane
+    /// components and its tangents only in-plane entries; integrators solve the reduced systems.
+    /// May change from Some to None between steps (the system left its plane).
+    fn plane(&self) -> Option<PlaneOfMotion> {
+        None
     }
     /// Called after each accepted step with the new state (e.g. to update caches).
     fn accept_step(&mut self, _t: f64, _s: &NodeStates) {}

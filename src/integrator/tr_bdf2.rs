@@ -25,8 +25,9 @@ use super::{
 };
 use crate::linalg::{BlockTridiagonal, BlockTridiagonalLu};
 use crate::math::{dexp_inv_apply, exp_so3, orthonormalize, skew};
-use crate::scene::SolverParams;
-use nalgebra::{Matrix3, Vector3};
+use crate::scene::{PlaneOfMotion, SolverParams};
+use nalgebra::{Matrix3, SMatrix, Vector3};
+use std::sync::Arc;
 
 const SQRT2: f64 = std::f64::consts::SQRT_2;
 const GAMMA: f64 = 2.0 - SQRT2;
@@ -74,18 +75,120 @@ impl Stage {
     }
 }
 
+/// What TR-BDF2 carries from one step to the next besides the state: the tangents and the
+/// factorised iteration matrix, reused while Newton converges well. A snapshot holds it (shared,
+/// copied only when the integrator changes it), so that a rollback repeats the run bit for bit
+/// without forcing fresh tangents at every communication point.
+#[derive(Debug, Clone)]
+pub struct IterationCache {
+    pub(crate) k: BlockTridiagonal<6>,
+    pub(crate) c: BlockTridiagonal<6>,
+    pub(crate) lu: BlockTridiagonalLu<7>,
+    /// The planar model's reduced factorisation.
+    pub(crate) lu_red: BlockTridiagonalLu<4>,
+}
+
+/// A restorable copy of TR-BDF2's cross-step data ([`TrBdf2::cache`]).
+#[derive(Debug, Clone)]
+pub struct StepperCache {
+    shared: Arc<IterationCache>,
+    factored_hd: f64,
+    tangents_valid: bool,
+    /// The reduced (planar) factorisation is the valid one.
+    planar: bool,
+}
+
+impl PartialEq for StepperCache {
+    /// Equal flags and equal numbers (the same shared storage, or equal entries).
+    fn eq(&self, o: &Self) -> bool {
+        let same_data = Arc::ptr_eq(&self.shared, &o.shared) || {
+            let (a, b) = (&*self.shared, &*o.shared);
+            let f64s = |w: &dyn Fn(&mut Vec<f64>)| {
+                let mut v = Vec::new();
+                w(&mut v);
+                v.iter().map(|z| z.to_bits()).collect::<Vec<u64>>()
+            };
+            a.k == b.k
+                && a.c == b.c
+                && f64s(&|v| a.lu.write_f64s(v)) == f64s(&|v| b.lu.write_f64s(v))
+                && f64s(&|v| a.lu_red.write_f64s(v)) == f64s(&|v| b.lu_red.write_f64s(v))
+        };
+        same_data
+            && self.factored_hd.to_bits() == o.factored_hd.to_bits()
+            && self.tangents_valid == o.tangents_valid
+            && self.planar == o.planar
+    }
+}
+
+impl StepperCache {
+    /// The tangents K and C, and whether they (and the factorisation at `factored_hd`) are valid.
+    pub fn parts(
+        &self,
+    ) -> (
+        &BlockTridiagonal<6>,
+        &BlockTridiagonal<6>,
+        &BlockTridiagonalLu<7>,
+        &BlockTridiagonalLu<4>,
+        f64,
+        bool,
+    ) {
+        let c = &*self.shared;
+        (
+            &c.k,
+            &c.c,
+            &c.lu,
+            &c.lu_red,
+            self.factored_hd,
+            self.tangents_valid,
+        )
+    }
+
+    /// Rebuilds a cache from its parts (deserialisation).
+    pub fn from_parts(
+        k: BlockTridiagonal<6>,
+        c: BlockTridiagonal<6>,
+        lu: BlockTridiagonalLu<7>,
+        lu_red: BlockTridiagonalLu<4>,
+        factored_hd: f64,
+        tangents_valid: bool,
+        planar: bool,
+    ) -> Self {
+        StepperCache {
+            shared: Arc::new(IterationCache { k, c, lu, lu_red }),
+            factored_hd,
+            tangents_valid,
+            planar,
+        }
+    }
+
+    /// Whether the cache belongs to a planar model (its reduced factorisation is the valid one).
+    pub fn planar(&self) -> bool {
+        self.planar
+    }
+}
+
 /// Work space of the TR-BDF2 integrator; allocate once per model.
 pub struct TrBdf2 {
     params: SolverParams,
     scales: ErrorScales,
     n: usize,
-    k: BlockTridiagonal<6>,
-    c: BlockTridiagonal<6>,
+    /// Tangents and factorised iteration matrix, shared with snapshots until either changes.
+    cache: Arc<IterationCache>,
     a_mat: BlockTridiagonal<7>,
-    lu: BlockTridiagonalLu<7>,
     /// Factorisation for the consistent accelerations of the explicit stage.
     lu0: BlockTridiagonalLu<7>,
     links: Vec<Link>,
+    /// The plane of the system when its tangents were taken (planar model: the Newton systems
+    /// are solved in the reduced unknowns (a·e1, a·e2, α·n, λ) per node, 4×4 blocks).
+    plane: Option<PlaneOfMotion>,
+    /// Columns of the reduced unknowns in a node's 7 (a, α, λ).
+    reduction: SMatrix<f64, 7, 4>,
+    /// When every column of `reduction` is one ±1 entry: (row, sign) per column.
+    selection: Option<[(usize, f64); 4]>,
+    a_red: BlockTridiagonal<4>,
+    /// The planar reduction of `lu0`.
+    lu0_red: BlockTridiagonalLu<4>,
+    rhs_red: Vec<f64>,
     /// hd of the current factorisation (NaN = none).
     factored_hd: f64,
     /// Keep the tangents (and the iteration matrix) across steps while Newton converges well;
@@ -122,12 +225,21 @@ impl TrBdf2 {
             params,
             scales: ErrorScales::from(&params),
             n: n_nodes,
-            k: BlockTridiagonal::zeros(n_nodes),
-            c: BlockTridiagonal::zeros(n_nodes),
+            cache: Arc::new(IterationCache {
+                k: BlockTridiagonal::zeros(n_nodes),
+                c: BlockTridiagonal::zeros(n_nodes),
+                lu: BlockTridiagonalLu::new(n_nodes),
+                lu_red: BlockTridiagonalLu::new(n_nodes),
+            }),
             a_mat: BlockTridiagonal::zeros(n_nodes),
-            lu: BlockTridiagonalLu::new(n_nodes),
             lu0: BlockTridiagonalLu::new(n_nodes),
             links: vec![Link::default(); n_nodes],
+            plane: None,
+            reduction: SMatrix::zeros(),
+            selection: None,
+            a_red: BlockTridiagonal::zeros(n_nodes),
+            lu0_red: BlockTridiagonalLu::new(n_nodes),
+            rhs_red: vec![0.0; 4 * n_nodes],
             factored_hd: f64::NAN,
             tangents_valid: false,
             jacobian_reuse: true,
@@ -147,6 +259,34 @@ impl TrBdf2 {
 
     pub fn params(&self) -> &SolverParams {
         &self.params
+    }
+
+    /// The tangents and iteration matrix carried to the next step, for a snapshot (shares the
+    /// storage until the integrator next changes it).
+    pub fn cache(&self) -> StepperCache {
+        StepperCache {
+            shared: Arc::clone(&self.cache),
+            factored_hd: self.factored_hd,
+            tangents_valid: self.tangents_valid,
+            planar: self.plane.is_some(),
+        }
+    }
+
+    /// Restores [`TrBdf2::cache`] taken from an integrator of the same model, whose plane is
+    /// `plane` now; false (and the cache forgotten) when the sizes or the plane do not fit.
+    pub fn set_cache(&mut self, c: &StepperCache, plane: Option<PlaneOfMotion>) -> bool {
+        if c.shared.k.n_blocks() != self.n
+            || c.shared.lu.n_blocks() != self.n
+            || c.planar != plane.is_some()
+        {
+            self.invalidate();
+            return false;
+        }
+        self.cache = Arc::clone(&c.shared);
+        self.set_plane(plane);
+        self.factored_hd = c.factored_hd;
+        self.tangents_valid = c.tangents_valid;
+        true
     }
 
     /// Forgets the cached tangents (call after an external change of the state or the inputs).
@@ -206,14 +346,13 @@ impl TrBdf2 {
             self.rhs[7 * i + 6] = -constraints::velocity_term(i, &self.links[i], &vb, &ab, &s.v);
         }
         constraints::add_blocks(&mut self.a_mat, Some(&self.links), &self.s1.lambda, 0.0);
-        self.stats.factorizations += 1;
-        if self.lu0.factor(&self.a_mat).is_err() {
+        if !self.factor_lu0() {
             return Err(IntegrationError::System {
                 t,
                 source: super::SystemError("singular constrained mass matrix".into()),
             });
         }
-        self.lu0.solve_in_place(&mut self.rhs);
+        self.solve_lu0();
         for i in 0..n {
             self.s1.a[i] = Vector3::new(self.rhs[7 * i], self.rhs[7 * i + 1], self.rhs[7 * i + 2]);
             self.s1.alpha[i] = Vector3::new(
@@ -234,7 +373,8 @@ impl TrBdf2 {
         t: f64,
         s: &NodeStates,
     ) -> Result<(), IntegrationError> {
-        sys.tangents(t, s, &mut self.k, &mut self.c)
+        let cache = Arc::make_mut(&mut self.cache);
+        sys.tangents(t, s, &mut cache.k, &mut cache.c)
             .map_err(|e| IntegrationError::System { t, source: e })?;
         self.stats.tangent_evaluations += 1;
         self.tangents_valid = true;
@@ -255,7 +395,8 @@ impl TrBdf2 {
         self.a_mat.set_zero();
         for i in 0..n {
             let d = self.a_mat.diag_mut(i);
-            let kd = -self.c.diag(i) * hd - self.k.diag(i) * (hd * hd);
+            let (kt, ct) = (&self.cache.k, &self.cache.c);
+            let kd = -ct.diag(i) * hd - kt.diag(i) * (hd * hd);
             d.fixed_view_mut::<6, 6>(0, 0).copy_from(&kd);
             let m = sys.mass(i);
             for a in 0..3 {
@@ -267,12 +408,12 @@ impl TrBdf2 {
             let mut rot = d.fixed_view_mut::<3, 3>(3, 3);
             rot += js + gyro;
             if i + 1 < n {
-                let up = -self.c.upper(i) * hd - self.k.upper(i) * (hd * hd);
+                let up = -ct.upper(i) * hd - kt.upper(i) * (hd * hd);
                 self.a_mat
                     .upper_mut(i)
                     .fixed_view_mut::<6, 6>(0, 0)
                     .copy_from(&up);
-                let lo = -self.c.lower(i + 1) * hd - self.k.lower(i + 1) * (hd * hd);
+                let lo = -ct.lower(i + 1) * hd - kt.lower(i + 1) * (hd * hd);
                 self.a_mat
                     .lower_mut(i + 1)
                     .fixed_view_mut::<6, 6>(0, 0)
@@ -282,7 +423,12 @@ impl TrBdf2 {
         let links = sys.chain_lengths().map(|_| &self.links[..]);
         constraints::add_blocks(&mut self.a_mat, links, lambda, hd * hd);
         self.stats.factorizations += 1;
-        let res = self.lu.factor(&self.a_mat);
+        let res = if self.plane.is_some() {
+            self.reduce_a_mat();
+            Arc::make_mut(&mut self.cache).lu_red.factor(&self.a_red)
+        } else {
+            Arc::make_mut(&mut self.cache).lu.factor(&self.a_mat)
+        };
         if let (Err(e), true) = (&res, crate::debug_enabled()) {
             eprintln!("factorisation failed (hd {hd:e}): {e}");
         }
@@ -292,6 +438,108 @@ impl TrBdf2 {
         } else {
             self.factored_hd = f64::NAN;
             false
+        }
+    }
+
+    /// Solves the factorised iteration matrix in place on `rhs` (7 entries per node): directly, or
+    /// for a planar system in the reduced unknowns (the out-of-plane entries of the result are 0).
+    /// `a_red` = Qᵀ·`a_mat`·Q block by block (the planar model's unknowns).
+    fn reduce_a_mat(&mut self) {
+        let n = self.n;
+        if let Some(sel) = self.selection {
+            // A plane normal along a coordinate axis: Q picks entries (with signs).
+            let pick = |b: &SMatrix<f64, 7, 7>| {
+                SMatrix::<f64, 4, 4>::from_fn(|r, c| {
+                    b[(sel[r].0, sel[c].0)] * (sel[r].1 * sel[c].1)
+                })
+            };
+            for i in 0..n {
+                *self.a_red.diag_mut(i) = pick(self.a_mat.diag(i));
+                if i + 1 < n {
+                    *self.a_red.upper_mut(i) = pick(self.a_mat.upper(i));
+                    *self.a_red.lower_mut(i + 1) = pick(self.a_mat.lower(i + 1));
+                }
+            }
+            return;
+        }
+        let q = self.reduction;
+        let qt = q.transpose();
+        for i in 0..n {
+            *self.a_red.diag_mut(i) = qt * self.a_mat.diag(i) * q;
+            if i + 1 < n {
+                *self.a_red.upper_mut(i) = qt * self.a_mat.upper(i) * q;
+                *self.a_red.lower_mut(i + 1) = qt * self.a_mat.lower(i + 1) * q;
+            }
+        }
+    }
+
+    /// Factorises `a_mat` (a constrained mass matrix) into `lu0`, reduced for a planar system.
+    fn factor_lu0(&mut self) -> bool {
+        self.stats.factorizations += 1;
+        if self.plane.is_some() {
+            self.reduce_a_mat();
+            self.lu0_red.factor(&self.a_red).is_ok()
+        } else {
+            self.lu0.factor(&self.a_mat).is_ok()
+        }
+    }
+
+    fn solve_lu0(&mut self) {
+        solve_reduced(
+            self.plane.is_some(),
+            &self.reduction,
+            &self.lu0,
+            &self.lu0_red,
+            &mut self.rhs,
+            &mut self.rhs_red,
+        );
+    }
+
+    fn solve_rhs(&mut self) {
+        solve_reduced(
+            self.plane.is_some(),
+            &self.reduction,
+            &self.cache.lu,
+            &self.cache.lu_red,
+            &mut self.rhs,
+            &mut self.rhs_red,
+        );
+    }
+
+    /// Follows the system's plane: a change (the planar model dropped to 3-D) makes the tangents
+    /// and the factorisation stale.
+    fn follow_plane<S: MechanicalSystem>(&mut self, sys: &S) {
+        let plane = sys.plane();
+        if plane == self.plane {
+            return;
+        }
+        self.set_plane(plane);
+        self.invalidate();
+    }
+
+    /// Sets the plane of the reduced solves (and the reduction of the unknowns).
+    fn set_plane(&mut self, plane: Option<PlaneOfMotion>) {
+        self.plane = plane;
+        if let Some(p) = plane {
+            let mut q = SMatrix::<f64, 7, 4>::zeros();
+            for a in 0..3 {
+                q[(a, 0)] = p.e1[a];
+                q[(a, 1)] = p.e2[a];
+                q[(3 + a, 2)] = p.normal[a];
+            }
+            q[(6, 3)] = 1.0;
+            self.reduction = q;
+            let mut sel = [(0, 0.0); 4];
+            let mut all_unit = true;
+            for (c, slot) in sel.iter_mut().enumerate() {
+                let nz: Vec<usize> = (0..7).filter(|&r| q[(r, c)] != 0.0).collect();
+                if nz.len() == 1 && q[(nz[0], c)].abs() == 1.0 {
+                    *slot = (nz[0], q[(nz[0], c)]);
+                } else {
+                    all_unit = false;
+                }
+            }
+            self.selection = all_unit.then_some(sel);
         }
     }
 
@@ -340,8 +588,7 @@ impl TrBdf2 {
                     }
                 }
                 constraints::add_blocks(&mut self.a_mat, Some(&self.links), &self.s1.lambda, 0.0);
-                self.stats.factorizations += 1;
-                if self.lu0.factor(&self.a_mat).is_err() {
+                if !self.factor_lu0() {
                     return Err(IntegrationError::System {
                         t,
                         source: super::SystemError("singular constraint projection".into()),
@@ -358,7 +605,7 @@ impl TrBdf2 {
                     -self.links[i].e.dot(&(s.v[i] - vp))
                 };
             }
-            self.lu0.solve_in_place(&mut self.rhs);
+            self.solve_lu0();
             for i in 0..n {
                 let d = Vector3::new(self.rhs[7 * i], self.rhs[7 * i + 1], self.rhs[7 * i + 2]);
                 if sweep < 2 {
@@ -384,9 +631,15 @@ impl TrBdf2 {
             stage.x[i] = base.xb[i] + stage.v[i] * hd;
             stage.w[i] = base.wb[i] + stage.alpha[i] * hd;
             // ψ = ψ_b + hd·T(ψ)⁻¹ω: fixed point, contracting since |ψ| ≪ 1.
+            // Stops once an iterate repeats to round-off (at once when ψ_b ∥ ω, e.g. planar).
             let mut psi = base.psib[i] + stage.w[i] * hd;
             for _ in 0..4 {
-                psi = base.psib[i] + dexp_inv_apply(&psi, &stage.w[i]) * hd;
+                let next = base.psib[i] + dexp_inv_apply(&psi, &stage.w[i]) * hd;
+                let settled = (next - psi).norm_squared() <= 1e-32 * next.norm_squared();
+                psi = next;
+                if settled {
+                    break;
+                }
             }
             stage.psi[i] = psi;
             stage.psidot[i] = dexp_inv_apply(&psi, &stage.w[i]);
@@ -523,7 +776,14 @@ impl TrBdf2 {
                 }
                 return Ok(false);
             }
-            self.lu.solve_in_place(&mut self.rhs);
+            solve_reduced(
+                self.plane.is_some(),
+                &self.reduction,
+                &self.cache.lu,
+                &self.cache.lu_red,
+                &mut self.rhs,
+                &mut self.rhs_red,
+            );
             // The system's trust region (regularised friction): scale the whole correction.
             for i in 0..n {
                 self.dv[i] =
@@ -659,6 +919,7 @@ impl TrBdf2 {
     ) -> Result<Option<f64>, IntegrationError> {
         let n = self.n;
         let t = state.t;
+        self.follow_plane(sys);
         if !self.jacobian_reuse {
             self.tangents_valid = false;
         }
@@ -735,7 +996,7 @@ impl TrBdf2 {
             }
         }
         let mut keq = vec![0.0; 6 * n];
-        self.k.mul_vec(&eq, &mut keq);
+        self.cache.k.mul_vec(&eq, &mut keq);
         for i in 0..n {
             let ev = (self.s1.a[i] * E1 + self.s2.a[i] * E2 + self.s3.a[i] * E3) * h;
             let ew = (self.s1.alpha[i] * E1 + self.s2.alpha[i] * E2 + self.s3.alpha[i] * E3) * h;
@@ -748,7 +1009,7 @@ impl TrBdf2 {
             }
             self.rhs[7 * i + 6] = 0.0;
         }
-        self.lu.solve_in_place(&mut self.rhs);
+        self.solve_rhs();
         let sc = self.scales;
         let mut acc = 0.0;
         for i in 0..n {
@@ -798,6 +1059,34 @@ impl TrBdf2 {
         // Tangents are reused across steps while Newton converges well (refreshed on slow
         // convergence inside the stage solver).
         Ok(Some(h * fac.clamp(0.2, 5.0)))
+    }
+}
+
+/// Solves `lu` in place on `rhs` (7 entries per node), or with `planar` the reduced system
+/// `lu_red` in the unknowns `q`ᵀ·(a, α, λ) (4 per node); the result is expanded back (its
+/// out-of-plane entries are zero).
+fn solve_reduced(
+    planar: bool,
+    q: &SMatrix<f64, 7, 4>,
+    lu: &BlockTridiagonalLu<7>,
+    lu_red: &BlockTridiagonalLu<4>,
+    rhs: &mut [f64],
+    rhs_red: &mut [f64],
+) {
+    if !planar {
+        lu.solve_in_place(rhs);
+        return;
+    }
+    for (r7, r4) in rhs.chunks_exact(7).zip(rhs_red.chunks_exact_mut(4)) {
+        for (c, z) in r4.iter_mut().enumerate() {
+            *z = (0..7).map(|k| q[(k, c)] * r7[k]).sum();
+        }
+    }
+    lu_red.solve_in_place(rhs_red);
+    for (r7, r4) in rhs.chunks_exact_mut(7).zip(rhs_red.chunks_exact(4)) {
+        for (k, z) in r7.iter_mut().enumerate() {
+            *z = (0..4).map(|c| q[(k, c)] * r4[c]).sum();
+        }
     }
 }
 

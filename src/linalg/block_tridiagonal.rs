@@ -33,6 +33,30 @@ impl<const B: usize> BlockTridiagonal<B> {
         self.diag.len()
     }
 
+    /// Appends every entry (lower, diagonal, upper blocks, each column-major) to `out`.
+    pub fn write_f64s(&self, out: &mut Vec<f64>) {
+        for m in self.lower.iter().chain(&self.diag).chain(&self.upper) {
+            out.extend_from_slice(m.as_slice());
+        }
+    }
+
+    /// Inverse of [`BlockTridiagonal::write_f64s`] for `n_blocks` block rows; None when `data`
+    /// runs out.
+    pub fn read_f64s(n_blocks: usize, data: &mut impl Iterator<Item = f64>) -> Option<Self> {
+        let mut m = Self::zeros(n_blocks);
+        for b in m
+            .lower
+            .iter_mut()
+            .chain(m.diag.iter_mut())
+            .chain(m.upper.iter_mut())
+        {
+            for z in b.as_mut_slice() {
+                *z = data.next()?;
+            }
+        }
+        Some(m)
+    }
+
     /// Dimension of the matrix, `n_blocks · B`.
     pub fn dim(&self) -> usize {
         self.n_blocks() * B

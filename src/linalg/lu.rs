@@ -66,6 +66,56 @@ impl<const B: usize> BlockTridiagonalLu<B> {
         self.lu.len()
     }
 
+    /// Appends the factorisation (factors, pivots, pivot statistics) to `out`, so that a saved
+    /// state can solve with exactly the same numbers after [`BlockTridiagonalLu::read_f64s`].
+    pub fn write_f64s(&self, out: &mut Vec<f64>) {
+        for m in self.lu.iter().chain(&self.w).chain(&self.lower) {
+            out.extend_from_slice(m.as_slice());
+        }
+        for p in &self.perm {
+            out.extend(p.iter().map(|&k| k as f64));
+        }
+        out.extend([
+            self.min_scaled_pivot,
+            self.max_scaled_pivot,
+            self.min_pivot,
+            self.max_pivot,
+            self.norm1,
+            if self.factored { 1.0 } else { 0.0 },
+        ]);
+    }
+
+    /// Inverse of [`BlockTridiagonalLu::write_f64s`] for `n_blocks` blocks; None when `data`
+    /// runs out or a pivot index is out of range.
+    pub fn read_f64s(n_blocks: usize, data: &mut impl Iterator<Item = f64>) -> Option<Self> {
+        let mut f = Self::new(n_blocks);
+        for m in
+            f.lu.iter_mut()
+                .chain(f.w.iter_mut())
+                .chain(f.lower.iter_mut())
+        {
+            for z in m.as_mut_slice() {
+                *z = data.next()?;
+            }
+        }
+        for p in f.perm.iter_mut() {
+            for k in p.iter_mut() {
+                let v = data.next()?;
+                if !(v >= 0.0 && v < B as f64 && v.fract() == 0.0) {
+                    return None;
+                }
+                *k = v as usize;
+            }
+        }
+        f.min_scaled_pivot = data.next()?;
+        f.max_scaled_pivot = data.next()?;
+        f.min_pivot = data.next()?;
+        f.max_pivot = data.next()?;
+        f.norm1 = data.next()?;
+        f.factored = data.next()? != 0.0;
+        Some(f)
+    }
+
     /// Dimension `n_blocks · B`.
     pub fn dim(&self) -> usize {
         self.n_blocks() * B

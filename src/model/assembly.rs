@@ -15,11 +15,9 @@ use crate::geometry::{Centerline, ProjectionHint};
 use crate::integrator::{MechanicalSystem, NodeStates, QuadratureRates, SystemError};
 use crate::linalg::BlockTridiagonal;
 use crate::math::{c, exp_so3, skew};
-use crate::scene::{ContactPoints, ValidatedScene};
-use nalgebra::{Const, Matrix3, Matrix6, RealField, SVector, Vector3, U1};
-use num_dual::DualSVec64;
-
-type D12 = DualSVec64<12>;
+use crate::scene::{ContactPoints, PlaneOfMotion, ValidatedScene};
+use nalgebra::{Matrix3, Matrix6, RealField, SMatrix, SVector, Vector3};
+use num_dual::{Derivative, DualSVec64};
 
 /// Prescribed proximal node at one instant: (x, R, v, ω, a, α).
 pub type ProximalState = (
@@ -155,6 +153,9 @@ pub struct WireModel {
     /// Per contact site, the broad-phase anchor (None: search next time). Unused when off.
     anchors: Vec<Option<BroadPhaseAnchor>>,
     broad_phase: bool,
+    /// The planar model's plane (None: 3-D). Loads are projected onto it and tangents taken in
+    /// its three degrees of freedom per node; [`WireModel::leave_plane`] drops to 3-D for good.
+    plane: Option<PlaneOfMotion>,
     /// Evaluate with the proximal node at rest (its velocity and acceleration zero), for the
     /// static equilibrium: a prescribed motion that starts at full speed (a sine) must not put
     /// damping and friction loads into the equations of a static state.
@@ -194,42 +195,143 @@ impl std::fmt::Debug for WireModel {
     }
 }
 
-#[inline]
-fn seed_vec(v: &Vector3<f64>, offset: usize) -> Vector3<D12> {
-    Vector3::new(
-        D12::from_re(v.x).derivative(offset),
-        D12::from_re(v.y).derivative(offset + 1),
-        D12::from_re(v.z).derivative(offset + 2),
-    )
+/// The directions the dual seeds of a tangent evaluation move one node in: column j of `b` is the
+/// 6-vector (δx, δθ) of seed j. The 3-D model seeds every coordinate (M = 6, `b` = I); the planar
+/// model seeds the two in-plane translations and the rotation about the normal (M = 3). A
+/// two-node evaluation has N = 2M seeds, node p's first.
+#[derive(Debug, Clone, Copy)]
+struct SeedBasis<const M: usize> {
+    b: SMatrix<f64, 6, M>,
+    /// `b` is the identity (the 3-D model): Jacobians are copied, not projected.
+    identity: bool,
 }
 
-#[inline]
-fn lift_vec(v: &Vector3<f64>) -> Vector3<D12> {
-    v.map(D12::from_re)
-}
-
-/// (I + [δθ]×)·R with δθ seeded at `offset`: exact to first order in δθ.
-#[inline]
-fn seed_rot(r: &Matrix3<f64>, offset: usize) -> Matrix3<D12> {
-    let dth = seed_vec(&Vector3::zeros(), offset);
-    let rl = r.map(D12::from_re);
-    rl + skew(&dth) * rl
-}
-
-#[inline]
-fn grad(x: &D12) -> SVector<f64, 12> {
-    x.eps.0.unwrap_or_else(SVector::zeros)
-}
-
-/// Writes the derivative rows of 4 load vectors (12 outputs) into a 12×12 matrix.
-fn jac_of(loads: &[Vector3<D12>; 4]) -> nalgebra::SMatrix<f64, 12, 12> {
-    let mut j = nalgebra::SMatrix::<f64, 12, 12>::zeros();
-    for (b, v) in loads.iter().enumerate() {
-        for a in 0..3 {
-            j.set_row(3 * b + a, &grad(&v[a]).transpose());
+impl SeedBasis<6> {
+    fn full() -> Self {
+        SeedBasis {
+            b: SMatrix::identity(),
+            identity: true,
         }
     }
-    j
+}
+
+impl SeedBasis<3> {
+    fn planar(p: &PlaneOfMotion) -> Self {
+        let mut b = SMatrix::<f64, 6, 3>::zeros();
+        for a in 0..3 {
+            b[(a, 0)] = p.e1[a];
+            b[(a, 1)] = p.e2[a];
+            b[(3 + a, 2)] = p.normal[a];
+        }
+        SeedBasis { b, identity: false }
+    }
+}
+
+impl<const M: usize> SeedBasis<M> {
+    /// `v` + Σⱼ b[row + a, j]·εⱼ₊ₒ in component a: `row` 0 for translations, 3 for rotations (or
+    /// rates); `node` 0 (seeds 0..M) or 1 (seeds M..2M).
+    #[inline]
+    fn seed<const N: usize>(
+        &self,
+        v: &Vector3<f64>,
+        row: usize,
+        node: usize,
+    ) -> Vector3<DualSVec64<N>> {
+        debug_assert_eq!(N, 2 * M);
+        Vector3::from_fn(|a, _| {
+            let mut eps = SVector::<f64, N>::zeros();
+            let mut any = false;
+            for j in 0..M {
+                let z = self.b[(row + a, j)];
+                if z != 0.0 {
+                    eps[node * M + j] = z;
+                    any = true;
+                }
+            }
+            let d = if any {
+                Derivative::some(eps)
+            } else {
+                Derivative::none()
+            };
+            DualSVec64::<N>::new(v[a], d)
+        })
+    }
+
+    /// (I + [δθ]×)·R with δθ seeded: exact to first order in δθ.
+    #[inline]
+    fn seed_rot<const N: usize>(&self, r: &Matrix3<f64>, node: usize) -> Matrix3<DualSVec64<N>> {
+        let dth = self.seed::<N>(&Vector3::zeros(), 3, node);
+        let rl = r.map(DualSVec64::<N>::from_re);
+        rl + skew(&dth) * rl
+    }
+
+    /// The 12×12 tangent of 4 load vectors (f_p, τ_p, f_q, τ_q) in the full coordinates: the
+    /// seeds' derivatives J (12×N) as they are for the 3-D model, else B·(Bᵀ·J)·Bᵀ with
+    /// B = diag(b, b): the planar model's tangent, in-plane rows and columns only.
+    fn jacobian<const N: usize>(
+        &self,
+        loads: &[Vector3<DualSVec64<N>>; 4],
+    ) -> SMatrix<f64, 12, 12> {
+        let mut j = SMatrix::<f64, 12, N>::zeros();
+        for (blk, v) in loads.iter().enumerate() {
+            for a in 0..3 {
+                j.set_row(3 * blk + a, &grad(&v[a]).transpose());
+            }
+        }
+        let mut out = SMatrix::<f64, 12, 12>::zeros();
+        if self.identity {
+            for r in 0..12 {
+                for c in 0..N {
+                    out[(r, c)] = j[(r, c)];
+                }
+            }
+            return out;
+        }
+        for (pr, pc) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+            let jb = j.fixed_view::<6, M>(6 * pr, M * pc);
+            let red = self.b.transpose() * jb;
+            out.fixed_view_mut::<6, 6>(6 * pr, 6 * pc)
+                .copy_from(&(self.b * red * self.b.transpose()));
+        }
+        out
+    }
+
+    /// A one-node 6×6 tangent from the derivatives (6 outputs × the M seeds at `node`).
+    fn node_block<const N: usize>(
+        &self,
+        loads: &[Vector3<DualSVec64<N>>; 2],
+        node: usize,
+    ) -> Matrix6<f64> {
+        let mut j = SMatrix::<f64, 6, M>::zeros();
+        for (blk, v) in loads.iter().enumerate() {
+            for a in 0..3 {
+                let g = grad(&v[a]);
+                for c in 0..M {
+                    j[(3 * blk + a, c)] = g[node * M + c];
+                }
+            }
+        }
+        if self.identity {
+            let mut out = Matrix6::zeros();
+            for r in 0..6 {
+                for c in 0..M {
+                    out[(r, c)] = j[(r, c)];
+                }
+            }
+            return out;
+        }
+        self.b * (self.b.transpose() * j) * self.b.transpose()
+    }
+}
+
+#[inline]
+fn lift_vec<const N: usize>(v: &Vector3<f64>) -> Vector3<DualSVec64<N>> {
+    v.map(DualSVec64::<N>::from_re)
+}
+
+#[inline]
+fn grad<const N: usize>(x: &DualSVec64<N>) -> SVector<f64, N> {
+    x.eps.0.unwrap_or_else(SVector::zeros)
 }
 
 /// Adds a 12×12 two-node Jacobian into the free-node block matrix (node 0 is prescribed).
@@ -412,6 +514,7 @@ impl WireModel {
             slips: vec![None; n_sites],
             anchors: vec![None; n_sites],
             broad_phase: scene.fidelity.broad_phase,
+            plane: scene.fidelity.planar,
             at_rest: false,
             tip_spring,
             gravity: scene.gravity,
@@ -694,9 +797,33 @@ impl WireModel {
         self.twist.previous = previous;
     }
 
-    /// Sets a constant (dead) external force [N] and moment [N·m] on the tip node.
+    /// Sets a constant (dead) external force [N] and moment [N·m] on the tip node. A planar
+    /// model drops to 3-D when the load leaves its plane (a force along the normal, a moment
+    /// about an in-plane axis).
     pub fn set_tip_load(&mut self, force: Vector3<f64>, moment: Vector3<f64>) {
         self.tip_load = (force, moment);
+        if let Some(p) = self.plane {
+            let m_in_plane = moment - p.normal * p.normal.dot(&moment);
+            if force.dot(&p.normal) != 0.0 || m_in_plane != Vector3::zeros() {
+                self.leave_plane();
+            }
+        }
+    }
+
+    /// The planar model's plane, None for the 3-D model.
+    pub fn plane_of_motion(&self) -> Option<PlaneOfMotion> {
+        self.plane
+    }
+
+    /// Drops the planar model to the full 3-D model (for good: a planar state is a valid 3-D
+    /// state, so the switch is exact at any instant).
+    pub fn leave_plane(&mut self) {
+        self.plane = None;
+    }
+
+    /// Restores the planar flag from a snapshot (only back to the scene's plane).
+    pub fn set_plane_of_motion(&mut self, plane: Option<PlaneOfMotion>) {
+        self.plane = plane;
     }
 
     /// Mechanical energy at a state [J]: (kinetic, beam strain, wall contact potential, tip-spring
@@ -773,6 +900,161 @@ impl WireModel {
     }
 }
 
+impl WireModel {
+    /// The tangents with dual numbers seeded along `basis` (see [`SeedBasis`]).
+    fn tangents_in<const M: usize, const N: usize>(
+        &mut self,
+        t: f64,
+        s: &NodeStates,
+        k: &mut BlockTridiagonal<6>,
+        cm: &mut BlockTridiagonal<6>,
+        basis: &SeedBasis<M>,
+    ) -> Result<(), SystemError> {
+        self.fill_all(t, s);
+        k.set_zero();
+        cm.set_zero();
+        let all = &self.all;
+        // Beam elements.
+        for (e, props) in self.elements.iter().enumerate() {
+            let (p, q) = (e, e + 1);
+            let xp = basis.seed::<N>(&all.x[p], 0, 0);
+            let rp = basis.seed_rot::<N>(&all.r[p], 0);
+            let xq = basis.seed::<N>(&all.x[q], 0, 1);
+            let rq = basis.seed_rot::<N>(&all.r[q], 1);
+            let rates = [
+                lift_vec::<N>(&all.v[p]),
+                lift_vec::<N>(&all.w[p]),
+                lift_vec::<N>(&all.v[q]),
+                lift_vec::<N>(&all.w[q]),
+            ];
+            let (l, _) = element_loads(props, &xp, &rp, &xq, &rq, Some(&rates));
+            add_pair(k, p, &basis.jacobian(&l));
+            if props.damping > 0.0 {
+                let (xp, rp, xq, rq) = (
+                    lift_vec::<N>(&all.x[p]),
+                    all.r[p].map(DualSVec64::<N>::from_re),
+                    lift_vec::<N>(&all.x[q]),
+                    all.r[q].map(DualSVec64::<N>::from_re),
+                );
+                let rates = [
+                    basis.seed::<N>(&all.v[p], 0, 0),
+                    basis.seed::<N>(&all.w[p], 3, 0),
+                    basis.seed::<N>(&all.v[q], 0, 1),
+                    basis.seed::<N>(&all.w[q], 3, 1),
+                ];
+                let (l, _) = element_loads(props, &xp, &rp, &xq, &rq, Some(&rates));
+                add_pair(cm, p, &basis.jacobian(&l));
+            }
+        }
+        // Contact.
+        if let Some(tube) = &self.tube {
+            for (idx, &(site, weight)) in tube.sites.iter().enumerate() {
+                match site {
+                    ContactSite::Node(i) => {
+                        let xo = all.x[i];
+                        if self.certainly_free(idx, &xo, tube.law.a) {
+                            continue;
+                        }
+                        let Some(proj) = tube.centerline.project(&xo, self.hints[idx]) else {
+                            continue;
+                        };
+                        if proj.distance < tube.law.a || i == 0 {
+                            continue;
+                        }
+                        // A node's own contact load depends on its position and rates, not on
+                        // its orientation: node 0's rotation seeds stay unused; node 1's seeds
+                        // carry the rates.
+                        let x = basis.seed::<N>(&xo, 0, 0);
+                        let v = basis.seed::<N>(&all.v[i], 0, 1);
+                        let w = basis.seed::<N>(&all.w[i], 3, 1);
+                        if let Some(cl) = tube.law.load(&x, &v, &w, &xo, &proj, weight) {
+                            if crate::debug_enabled() {
+                                let g = grad(&cl.force[0]);
+                                if !g.iter().all(|z| z.is_finite()) {
+                                    eprintln!("node {i}: non-finite contact tangent; x_n {} v {:?} w {:?} grad {:?}", proj.distance, all.v[i], all.w[i], g);
+                                }
+                            }
+                            let loads = [cl.force, cl.moment];
+                            let jk = basis.node_block(&loads, 0);
+                            let jc = basis.node_block(&loads, 1);
+                            k.add_block(i - 1, i - 1, &jk);
+                            cm.add_block(i - 1, i - 1, &jc);
+                        }
+                    }
+                    ContactSite::Midpoint(e) => {
+                        let (p, q) = (e, e + 1);
+                        let l0 = self.elements[e].l0;
+                        let xm0 = midpoint(l0, &all.x[p], &all.r[p], &all.x[q], &all.r[q]);
+                        if self.certainly_free(idx, &xm0, tube.law.a) {
+                            continue;
+                        }
+                        let Some(proj) = tube.centerline.project(&xm0, self.hints[idx]) else {
+                            continue;
+                        };
+                        if proj.distance < tube.law.a {
+                            continue;
+                        }
+                        // Pass 1: positions and rotations seeded, rates constant.
+                        {
+                            let xp = basis.seed::<N>(&all.x[p], 0, 0);
+                            let rp = basis.seed_rot::<N>(&all.r[p], 0);
+                            let xq = basis.seed::<N>(&all.x[q], 0, 1);
+                            let rq = basis.seed_rot::<N>(&all.r[q], 1);
+                            let xm = midpoint(l0, &xp, &rp, &xq, &rq);
+                            let (vm, wm) = midpoint_rates(
+                                l0,
+                                &rp,
+                                &rq,
+                                &lift_vec::<N>(&all.v[p]),
+                                &lift_vec::<N>(&all.w[p]),
+                                &lift_vec::<N>(&all.v[q]),
+                                &lift_vec::<N>(&all.w[q]),
+                            );
+                            if let Some(cl) = tube.law.load(&xm, &vm, &wm, &xm0, &proj, weight) {
+                                let d = distribute_midpoint(l0, &rp, &rq, &cl.force, &cl.moment);
+                                add_pair(k, p, &basis.jacobian(&d));
+                            }
+                        }
+                        // Pass 2: rates seeded.
+                        {
+                            let rp = all.r[p].map(DualSVec64::<N>::from_re);
+                            let rq = all.r[q].map(DualSVec64::<N>::from_re);
+                            let xm = midpoint(
+                                l0,
+                                &lift_vec::<N>(&all.x[p]),
+                                &rp,
+                                &lift_vec::<N>(&all.x[q]),
+                                &rq,
+                            );
+                            let (vm, wm) = midpoint_rates(
+                                l0,
+                                &rp,
+                                &rq,
+                                &basis.seed::<N>(&all.v[p], 0, 0),
+                                &basis.seed::<N>(&all.w[p], 3, 0),
+                                &basis.seed::<N>(&all.v[q], 0, 1),
+                                &basis.seed::<N>(&all.w[q], 3, 1),
+                            );
+                            if let Some(cl) = tube.law.load(&xm, &vm, &wm, &xm0, &proj, weight) {
+                                let d = distribute_midpoint(l0, &rp, &rq, &cl.force, &cl.moment);
+                                add_pair(cm, p, &basis.jacobian(&d));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        if let Some(sp) = &self.tip_spring {
+            let tip = self.elements.len();
+            let mut blk = Matrix6::zeros();
+            let kk = -sp.direction * sp.direction.transpose() * sp.stiffness;
+            blk.fixed_view_mut::<3, 3>(0, 0).copy_from(&kk);
+            k.add_block(tip - 1, tip - 1, &blk);
+        }
+        Ok(())
+    }
+}
+
 impl MechanicalSystem for WireModel {
     fn n_nodes(&self) -> usize {
         self.elements.len()
@@ -833,6 +1115,13 @@ impl MechanicalSystem for WireModel {
         let n = s.len();
         f[..n].copy_from_slice(&self.load_f[1..=n]);
         tau[..n].copy_from_slice(&self.load_m[1..=n]);
+        if let Some(pl) = &self.plane {
+            // The planar model: in-plane forces, moments about the normal.
+            for (fi, ti) in f[..n].iter_mut().zip(tau[..n].iter_mut()) {
+                *fi = pl.e1 * pl.e1.dot(fi) + pl.e2 * pl.e2.dot(fi);
+                *ti = pl.normal * pl.normal.dot(ti);
+            }
+        }
         Ok(p)
     }
 
@@ -843,151 +1132,14 @@ impl MechanicalSystem for WireModel {
         k: &mut BlockTridiagonal<6>,
         cm: &mut BlockTridiagonal<6>,
     ) -> Result<(), SystemError> {
-        self.fill_all(t, s);
-        k.set_zero();
-        cm.set_zero();
-        let all = &self.all;
-        // Beam elements.
-        for (e, props) in self.elements.iter().enumerate() {
-            let (p, q) = (e, e + 1);
-            let xp = seed_vec(&all.x[p], 0);
-            let rp = seed_rot(&all.r[p], 3);
-            let xq = seed_vec(&all.x[q], 6);
-            let rq = seed_rot(&all.r[q], 9);
-            let rates = [
-                lift_vec(&all.v[p]),
-                lift_vec(&all.w[p]),
-                lift_vec(&all.v[q]),
-                lift_vec(&all.w[q]),
-            ];
-            let (l, _) = element_loads(props, &xp, &rp, &xq, &rq, Some(&rates));
-            add_pair(k, p, &jac_of(&l));
-            if props.damping > 0.0 {
-                let (xp, rp, xq, rq) = (
-                    lift_vec(&all.x[p]),
-                    all.r[p].map(D12::from_re),
-                    lift_vec(&all.x[q]),
-                    all.r[q].map(D12::from_re),
-                );
-                let rates = [
-                    seed_vec(&all.v[p], 0),
-                    seed_vec(&all.w[p], 3),
-                    seed_vec(&all.v[q], 6),
-                    seed_vec(&all.w[q], 9),
-                ];
-                let (l, _) = element_loads(props, &xp, &rp, &xq, &rq, Some(&rates));
-                add_pair(cm, p, &jac_of(&l));
-            }
+        match self.plane {
+            None => self.tangents_in::<6, 12>(t, s, k, cm, &SeedBasis::full()),
+            Some(p) => self.tangents_in::<3, 6>(t, s, k, cm, &SeedBasis::planar(&p)),
         }
-        // Contact.
-        if let Some(tube) = &self.tube {
-            for (idx, &(site, weight)) in tube.sites.iter().enumerate() {
-                match site {
-                    ContactSite::Node(i) => {
-                        let xo = all.x[i];
-                        if self.certainly_free(idx, &xo, tube.law.a) {
-                            continue;
-                        }
-                        let Some(proj) = tube.centerline.project(&xo, self.hints[idx]) else {
-                            continue;
-                        };
-                        if proj.distance < tube.law.a || i == 0 {
-                            continue;
-                        }
-                        // A node's own contact load depends on its position and rates, not on
-                        // its orientation: seeds 3..6 stay unused.
-                        let x = seed_vec(&xo, 0);
-                        let v = seed_vec(&all.v[i], 6);
-                        let w = seed_vec(&all.w[i], 9);
-                        if let Some(cl) = tube.law.load(&x, &v, &w, &xo, &proj, weight) {
-                            if crate::debug_enabled() {
-                                let g = grad(&cl.force[0]);
-                                if !g.iter().all(|z| z.is_finite()) {
-                                    eprintln!("node {i}: non-finite contact tangent; x_n {} v {:?} w {:?} grad {:?}", proj.distance, all.v[i], all.w[i], g);
-                                }
-                            }
-                            let mut jk = Matrix6::zeros();
-                            let mut jc = Matrix6::zeros();
-                            for (b, vec) in [cl.force, cl.moment].iter().enumerate() {
-                                for a in 0..3 {
-                                    let g = grad(&vec[a]);
-                                    for col in 0..6 {
-                                        jk[(3 * b + a, col)] = g[col];
-                                        jc[(3 * b + a, col)] = g[6 + col];
-                                    }
-                                }
-                            }
-                            k.add_block(i - 1, i - 1, &jk);
-                            cm.add_block(i - 1, i - 1, &jc);
-                        }
-                    }
-                    ContactSite::Midpoint(e) => {
-                        let (p, q) = (e, e + 1);
-                        let l0 = self.elements[e].l0;
-                        let xm0 = midpoint(l0, &all.x[p], &all.r[p], &all.x[q], &all.r[q]);
-                        if self.certainly_free(idx, &xm0, tube.law.a) {
-                            continue;
-                        }
-                        let Some(proj) = tube.centerline.project(&xm0, self.hints[idx]) else {
-                            continue;
-                        };
-                        if proj.distance < tube.law.a {
-                            continue;
-                        }
-                        // Pass 1: positions and rotations seeded, rates constant.
-                        {
-                            let xp = seed_vec(&all.x[p], 0);
-                            let rp = seed_rot(&all.r[p], 3);
-                            let xq = seed_vec(&all.x[q], 6);
-                            let rq = seed_rot(&all.r[q], 9);
-                            let xm = midpoint(l0, &xp, &rp, &xq, &rq);
-                            let (vm, wm) = midpoint_rates(
-                                l0,
-                                &rp,
-                                &rq,
-                                &lift_vec(&all.v[p]),
-                                &lift_vec(&all.w[p]),
-                                &lift_vec(&all.v[q]),
-                                &lift_vec(&all.w[q]),
-                            );
-                            if let Some(cl) = tube.law.load(&xm, &vm, &wm, &xm0, &proj, weight) {
-                                let d = distribute_midpoint(l0, &rp, &rq, &cl.force, &cl.moment);
-                                add_pair(k, p, &jac_of(&d));
-                            }
-                        }
-                        // Pass 2: rates seeded.
-                        {
-                            let rp = all.r[p].map(D12::from_re);
-                            let rq = all.r[q].map(D12::from_re);
-                            let xm =
-                                midpoint(l0, &lift_vec(&all.x[p]), &rp, &lift_vec(&all.x[q]), &rq);
-                            let (vm, wm) = midpoint_rates(
-                                l0,
-                                &rp,
-                                &rq,
-                                &seed_vec(&all.v[p], 0),
-                                &seed_vec(&all.w[p], 3),
-                                &seed_vec(&all.v[q], 6),
-                                &seed_vec(&all.w[q], 9),
-                            );
-                            if let Some(cl) = tube.law.load(&xm, &vm, &wm, &xm0, &proj, weight) {
-                                let d = distribute_midpoint(l0, &rp, &rq, &cl.force, &cl.moment);
-                                add_pair(cm, p, &jac_of(&d));
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        if let Some(sp) = &self.tip_spring {
-            let tip = self.elements.len();
-            let mut blk = Matrix6::zeros();
-            let kk = -sp.direction * sp.direction.transpose() * sp.stiffness;
-            blk.fixed_view_mut::<3, 3>(0, 0).copy_from(&kk);
-            k.add_block(tip - 1, tip - 1, &blk);
-        }
-        let _ = (Const::<12>, U1);
-        Ok(())
+    }
+
+    fn plane(&self) -> Option<PlaneOfMotion> {
+        self.plane
     }
 
     fn breakpoints(&self, t0: f64, t1: f64, out: &mut Vec<f64>) {

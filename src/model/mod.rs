@@ -10,6 +10,7 @@ pub mod assembly;
 pub mod beam;
 pub mod contact;
 pub mod layout;
+pub mod natural_frequency;
 
 pub use assembly::{BroadPhaseAnchor, ContactSummary, Energy, LoadReport, WireModel};
 pub use beam::ElementProps;
@@ -30,6 +31,11 @@ pub trait MotionSource: Send {
     fn sample(&self, t: f64) -> ProximalMotion;
     /// Instants in (t0, t1] where the motion's velocity or acceleration jumps.
     fn breakpoints(&self, _t0: f64, _t1: f64, _out: &mut Vec<f64>) {}
+    /// True when the proximal rotation is certainly zero (angle, rate, acceleration) on
+    /// [t0, t1], so that a planar model may go on; false when unknown.
+    fn rotation_is_zero_on(&self, _t0: f64, _t1: f64) -> bool {
+        false
+    }
 }
 
 /// Motion given by the scene's input profiles.
@@ -49,5 +55,8 @@ impl MotionSource for ProfileMotion {
     fn breakpoints(&self, t0: f64, t1: f64, out: &mut Vec<f64>) {
         self.translation.breakpoints(t0, t1, out);
         self.rotation.breakpoints(t0, t1, out);
+    }
+    fn rotation_is_zero_on(&self, _t0: f64, t1: f64) -> bool {
+        self.rotation.is_zero_until(t1)
     }
 }

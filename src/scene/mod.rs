@@ -12,6 +12,7 @@
 //! of the thesis are shipped in `scenes/`.
 
 mod error;
+mod fidelity;
 mod schema;
 mod validate;
 mod validated;

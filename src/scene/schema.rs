@@ -250,6 +250,15 @@ pub struct FidelitySpec {
     /// Keep the Newton iteration matrix across steps while Newton converges well (refresh on slow
     /// convergence or a rejected step). `off` refreshes it at every step. `auto` = on.
     pub jacobian_reuse: Switch,
+    /// Planar model: three degrees of freedom per node (two in-plane translations, the rotation
+    /// about the plane normal) when the tube, the wire, the tip and gravity keep the motion in
+    /// one plane. `auto` = on when they do (it drops to 3-D for good as soon as the proximal
+    /// rotation or a tip load leaves the plane); `on` on a scene that is not planar is an error.
+    pub planar: Switch,
+    /// Quasi-static mode: no inertia, the wire in equilibrium at every instant with velocity-
+    /// dependent friction and damping. `auto` = on when the input frequencies are far below the
+    /// lowest natural frequency (criterion in docs/engine.md).
+    pub quasi_static: Switch,
 }
 
 /// Integrator settings.

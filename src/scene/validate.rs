@@ -3,8 +3,8 @@
 
 use super::error::SceneError;
 use super::schema::{
-    ContactPointsSpec, ContactSpec, FidelitySpec, InitialStateSpec, InputsSpec, MethodSpec,
-    PlatformSpec, Scene, SolverSpec, Switch, TipSpec, TubeSpec, WireSpec,
+    ContactPointsSpec, ContactSpec, InitialStateSpec, InputsSpec, MethodSpec, PlatformSpec, Scene,
+    SolverSpec, Switch, TipSpec, TubeSpec, WireSpec,
 };
 use super::validated::{
     ContactParams, ContactPoints, FidelityParams, InputSpec, Method, PlatformParams, SolverParams,
@@ -81,7 +81,7 @@ impl Scene {
             axially_rigid: self.wire.axially_rigid,
             structural_damping: section.structural_damping,
         };
-        Ok(ValidatedScene {
+        let mut scene = ValidatedScene {
             wire,
             tube,
             contact: validate_contact(&self.contact)?,
@@ -89,9 +89,16 @@ impl Scene {
             platform: validate_platform(&self.platform)?,
             gravity: vec3("gravity", &self.gravity)?,
             solver: validate_solver(&self.solver)?,
-            fidelity: resolve_fidelity(&self.fidelity),
+            fidelity: FidelityParams {
+                broad_phase: true,
+                jacobian_reuse: true,
+                planar: None,
+                quasi_static: Switch::Auto,
+            },
             inputs: validate_inputs(&self.inputs)?,
-        })
+        };
+        scene.fidelity = super::fidelity::resolve(&self.fidelity, &scene)?;
+        Ok(scene)
     }
 }
 
@@ -574,16 +581,6 @@ fn singular_platform(e: SceneError, field: &str, v: f64) -> SceneError {
         )
     } else {
         e
-    }
-}
-
-/// `auto` decisions: the broad phase is exact and Jacobian reuse is error-controlled (Newton's
-/// convergence test), so both are on unless a scene turns them off.
-fn resolve_fidelity(f: &FidelitySpec) -> FidelityParams {
-    let on = |s: Switch| s != Switch::Off;
-    FidelityParams {
-        broad_phase: on(f.broad_phase),
-        jacobian_reuse: on(f.jacobian_reuse),
     }
 }
 

@@ -1,6 +1,7 @@
 //! The validated scene: every field checked, every derived property computed, SI units throughout.
 //! This is what the model assembly consumes; it is built only by [`Scene::validate`](super::Scene::validate).
 
+use super::schema::Switch;
 use crate::geometry::Centerline;
 use crate::inputs::Profile;
 use nalgebra::Vector3;
@@ -145,12 +146,26 @@ pub struct SolverParams {
 }
 
 /// The reductions a run uses, resolved from [`crate::scene::FidelitySpec`] (`auto` decided).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FidelityParams {
     /// Contact broad phase (exact).
     pub broad_phase: bool,
     /// Newton iteration matrix reused across steps.
     pub jacobian_reuse: bool,
+    /// The plane the motion stays in when the planar model is used (None: 3-D model).
+    pub planar: Option<PlaneOfMotion>,
+    /// Quasi-static mode as the scene asks for it; `auto` is decided by the engine, which knows
+    /// the model's lowest natural frequency.
+    pub quasi_static: Switch,
+}
+
+/// The plane of a planar run: it contains the entry axis X; `e1` = X and `e2` = `normal` × `e1`
+/// span it (both exact unit vectors when the normal is a coordinate axis).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlaneOfMotion {
+    pub normal: Vector3<f64>,
+    pub e1: Vector3<f64>,
+    pub e2: Vector3<f64>,
 }
 
 /// Stand-alone run description (CLI); the FMU ignores it and takes inputs from the master.

@@ -537,7 +537,83 @@ pub fn run_case(case: &Case, scene_path: &Path) -> RunResult {
 /// behind every exported function, with the same calls in the same order), whose simulation gives
 /// the mechanical energy and the proximal work. Its outputs must equal the C run's bit for bit
 /// (so the energy belongs to that trajectory); then E(t) − E(0) − W(t) ≤ tol·scale at every step.
+/// The largest E − E0 − W of an energy run, as a fraction of its energy scale [J], and when [s].
+#[derive(Debug, Clone, Copy)]
+struct EnergyExcess {
+    worst: f64,
+    scale: f64,
+    worst_at: f64,
+}
+
+/// The rtol a case runs at: an FMU parameter, else fmi2SetupExperiment's tolerance, else the
+/// scene's own, else the default 1e-4.
+fn effective_rtol(case: &Case) -> f64 {
+    case.params
+        .iter()
+        .rev()
+        .find(|(vr, _)| *vr == vars::VR_RTOL)
+        .map(|p| p.1)
+        .or(case.tolerance)
+        .or_else(|| case.scene["solver"]["rtol"].as_f64())
+        .unwrap_or(1e-4)
+}
+
+/// The energy check of a conservative case. The FMU has no energy output, so the same case is
+/// run a second time on the Rust side of the same boundary (`fmi::instance::Instance`, the object
+/// behind every exported function, with the same calls in the same order), whose simulation gives
+/// the mechanical energy and the proximal work. Its outputs must equal the C run's bit for bit
+/// (so the energy belongs to that trajectory); then E(t) − E(0) − W(t) ≤ tol·scale at every step.
+///
+/// Above the tolerance, the case is run again at rtol/10 and rtol/100: an integration error
+/// (TR-BDF2's local error control bounds the state, not the energy; an input jump of hundreds of
+/// m/s puts tens of joules through the proximal node in microseconds) shrinks with the tolerance,
+/// energy created by an instability or a non-conservative model does not. The case passes when
+/// the excess falls by at least half per decade and ends below the tolerance (a note records the
+/// sequence); otherwise it fails with the sequence in the message.
 fn energy_twin(case: &Case, scene_path: &Path, c_outputs: &[Vec<f64>], r: &mut RunResult) {
+    let steps = c_outputs.len();
+    let first = match energy_run(case, scene_path, Some(c_outputs), steps, 1.0) {
+        Ok(e) => e,
+        Err(m) => return r.fail(format!("energy twin: {m}")),
+    };
+    r.energy_excess = Some(first.worst);
+    if first.worst <= ENERGY_TOLERANCE {
+        return;
+    }
+    let rtol = effective_rtol(case);
+    let mut seq = vec![(rtol, first.worst)];
+    for factor in [0.1, 0.01] {
+        match energy_run(case, scene_path, None, steps, factor) {
+            Ok(e) => seq.push((rtol * factor, e.worst)),
+            Err(m) => return r.fail(format!("energy twin at rtol {:.0e}: {m}", rtol * factor)),
+        }
+    }
+    let shrinks = seq.windows(2).all(|w| w[1].1 <= 0.5 * w[0].1);
+    let listed = seq
+        .iter()
+        .map(|(t, e)| format!("{e:.3} at rtol {t:.0e}"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    if shrinks && seq[seq.len() - 1].1 <= ENERGY_TOLERANCE {
+        r.notes.push(format!(
+            "energy error converges with the tolerance (integration error, not energy created): E − E0 − W = {listed} of the energy scale {:.3e} J",
+            first.scale
+        ));
+    } else {
+        r.fail(format!(
+            "energy grew: E − E0 − W reached {:.3} of the energy scale {:.3e} J at t = {} s (tolerance {ENERGY_TOLERANCE}) and does not converge with the tolerance: {listed}",
+            first.worst, first.scale, first.worst_at
+        ));
+    }
+}
+
+fn energy_run(
+    case: &Case,
+    scene_path: &Path,
+    c_outputs: Option<&[Vec<f64>]>,
+    steps: usize,
+    rtol_factor: f64,
+) -> Result<EnergyExcess, String> {
     let sched = &case.schedule;
     let mut inst = Instance::new(
         "twin".into(),
@@ -546,7 +622,6 @@ fn energy_twin(case: &Case, scene_path: &Path, c_outputs: &[Vec<f64>], r: &mut R
             "/scenes"
         ))),
     );
-    let fail = |r: &mut RunResult, m: String| r.fail(format!("energy twin: {m}"));
     if let Some(tol) = case.tolerance {
         if !inst.rtol_was_set() {
             inst.set_real(vars::VR_RTOL, tol).unwrap();
@@ -558,11 +633,14 @@ fn energy_twin(case: &Case, scene_path: &Path, c_outputs: &[Vec<f64>], r: &mut R
     for &(vr, v) in &case.params {
         inst.set_real(vr, v).unwrap();
     }
+    if rtol_factor != 1.0 {
+        inst.set_real(vars::VR_RTOL, effective_rtol(case) * rtol_factor)
+            .unwrap();
+    }
     if let Err(e) = inst.initialize() {
-        return fail(
-            r,
-            format!("initialisation failed where the C run's did not: {e:?}"),
-        );
+        return Err(format!(
+            "initialisation failed where the C run's did not: {e:?}"
+        ));
     }
     inst.model_state = ModelState::StepComplete;
     let energy = |inst: &mut Instance| {
@@ -574,6 +652,7 @@ fn energy_twin(case: &Case, scene_path: &Path, c_outputs: &[Vec<f64>], r: &mut R
     let (e0, w0) = energy(&mut inst);
     // STRESS_ENERGY_TRACE=file: t, kinetic, strain, contact, spring, gravity, work [s, J] per step.
     let mut trace = std::env::var_os("STRESS_ENERGY_TRACE")
+        .filter(|_| rtol_factor == 1.0)
         .and_then(|p| std::fs::File::create(p).ok())
         .map(std::io::BufWriter::new);
     let e0t = e0.total();
@@ -582,7 +661,7 @@ fn energy_twin(case: &Case, scene_path: &Path, c_outputs: &[Vec<f64>], r: &mut R
     let mut worst_at = 0.0;
     let mut t = 0.0;
     let vrs = output_vrs();
-    for (k, &h) in sched.steps.iter().enumerate().take(c_outputs.len()) {
+    for (k, &h) in sched.steps.iter().enumerate().take(steps) {
         let (x, th) = inputs_at(case, t);
         inst.set_real(vars::VR_X_IN, x[0]).unwrap();
         inst.set_real(vars::VR_THETA_IN, th[0]).unwrap();
@@ -596,18 +675,14 @@ fn energy_twin(case: &Case, scene_path: &Path, c_outputs: &[Vec<f64>], r: &mut R
             let msg = match e {
                 Failure::Discard(m) | Failure::Error(m) | Failure::Fatal(m) => m,
             };
-            return fail(
-                r,
-                format!("step #{k} failed where the C run's did not: {msg}"),
-            );
+            return Err(format!("step #{k} failed where the C run's did not: {msg}"));
         }
         t += h;
         let out: Vec<f64> = vrs.iter().map(|&vr| inst.get_real(vr).unwrap()).collect();
-        if out != c_outputs[k] {
-            return fail(
-                r,
-                format!("outputs differ from the C run at step #{k} (t = {t} s)"),
-            );
+        if c_outputs.is_some_and(|c| out != c[k]) {
+            return Err(format!(
+                "outputs differ from the C run at step #{k} (t = {t} s)"
+            ));
         }
         let (e, w) = energy(&mut inst);
         let (de, dw) = (e.total() - e0t, w - w0);
@@ -627,19 +702,14 @@ fn energy_twin(case: &Case, scene_path: &Path, c_outputs: &[Vec<f64>], r: &mut R
             worst_at = t;
         }
         if !e.total().is_finite() || !w.is_finite() {
-            return fail(
-                r,
-                format!("non-finite energy {e:?} or work {w} at t = {t} s"),
-            );
+            return Err(format!("non-finite energy {e:?} or work {w} at t = {t} s"));
         }
     }
-    r.energy_excess = Some(worst);
-    if worst > ENERGY_TOLERANCE {
-        r.fail(format!(
-            "energy grew: E − E0 − W reached {:.3} of the energy scale {scale:.3e} J at t = {worst_at} s (tolerance {ENERGY_TOLERANCE})",
-            worst
-        ));
-    }
+    Ok(EnergyExcess {
+        worst,
+        scale,
+        worst_at,
+    })
 }
 
 /// Bound of the long default-scene run: the response to a 20 mm, 1 Hz sine settles into a
