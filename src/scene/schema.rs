@@ -257,7 +257,7 @@ pub struct FidelitySpec {
     pub planar: Switch,
     /// Quasi-static mode: no inertia, the wire in equilibrium at every instant with velocity-
     /// dependent friction and damping. `auto` = on when the input frequencies are far below the
-    /// lowest natural frequency (criterion in docs/engine.md).
+    /// lowest natural frequency (criterion in docs/quasi_static.md).
     pub quasi_static: Switch,
 }
 
