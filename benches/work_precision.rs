@@ -605,6 +605,18 @@ fn speed_target(
         };
     };
     let v = variant(s, "shipped").expect("shipped variant");
+    // The fastest qualifying run of any variant that runs the scene as shipped (possibly at
+    // other absolute tolerances: `shipped_…`); the discretisation error is the shipped mesh's.
+    let best = s
+        .variants
+        .iter()
+        .filter(|x| x.key == "shipped" || x.key.starts_with("shipped_"))
+        .filter_map(|x| fastest_within(x, max_err).map(|row| (x, row)))
+        .max_by(|a, b| {
+            a.1.run
+                .realtime_factor_cpu()
+                .total_cmp(&b.1.run.realtime_factor_cpu())
+        });
     let disc = v
         .discretisation
         .and_then(|d| d.target)
@@ -614,16 +626,17 @@ fn speed_target(
                 fmt_e(Some(d))
             )
         });
-    match fastest_within(v, max_err) {
-        Some(row) => {
+    match best {
+        Some((var, row)) => {
             let rtf = row.run.realtime_factor_cpu();
             Target {
                 what: what.into(),
                 target,
                 measured: format!(
-                    "{}× real time in CPU time, {}× in wall time (rtol {:.0e}: {} s CPU, {} s wall for {} s; error {}){disc}",
+                    "{}× real time in CPU time, {}× in wall time (variant `{}`, rtol {:.0e}: {} s CPU, {} s wall for {} s; error {}){disc}",
                     fmt_g(rtf),
                     fmt_g(row.run.realtime_factor()),
+                    var.key,
                     row.rtol,
                     fmt_g(row.run.cpu),
                     fmt_g(row.run.wall),

@@ -73,6 +73,14 @@ pub fn full_model(s: &mut Scene) {
     s.fidelity.planar = Switch::Off;
 }
 
+/// As shipped with the absolute tolerances a 1 % force target needs (1e-5 m, 1e-3 m/s: the
+/// quasi-static step is set by the absolute position test, h²·ẍ_in/2 ≤ atol, so rtol alone
+/// does not move it).
+fn loose_atol(s: &mut Scene) {
+    s.solver.atol_position = 1e-5;
+    s.solver.atol_velocity = 1e-3;
+}
+
 /// The dynamic model (fidelity `quasi_static` off).
 fn dynamic(s: &mut Scene) {
     s.fidelity.quasi_static = Switch::Off;
@@ -109,6 +117,16 @@ pub fn cases() -> Vec<Case> {
                     explicit_tols: &[],
                     explicit_note: "explicit: not applicable (an axially rigid wire needs the implicit method)",
                     fine_mesh: true,
+                    reference: full_model,
+                },
+                Variant {
+                    key: "shipped_atol",
+                    note: "as shipped (quasi-static, planar) at atol 1e-5 m, 1e-3 m/s instead of the scene's 1e-7 m, 1e-5 m/s; errors against the full dynamic 3-D model",
+                    apply: loose_atol,
+                    implicit_tols: IMPLICIT_TOLS_SHORT,
+                    explicit_tols: &[],
+                    explicit_note: "explicit: not applicable (an axially rigid wire needs the implicit method)",
+                    fine_mesh: false,
                     reference: full_model,
                 },
                 Variant {
