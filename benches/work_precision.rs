@@ -494,17 +494,20 @@ fn run_scaling(opts: &Options, t0: &Instant) -> (Vec<ScalingRow>, f64) {
     let duration = if opts.quick { 0.25 } else { 1.0 };
     let mut base = load_scene("scenes/ch4_translation.json");
     base.solver.rtol = 1e-4;
-    let rows = [10, 20, 40, 80, 160]
-        .iter()
-        .map(|&n| {
+    let mut rows = Vec::new();
+    for mode in ["auto", "dynamic"] {
+        for n in [10, 20, 40, 80, 160] {
             let mut s = base.clone();
             s.wire.element_lengths = None;
             s.wire.elements = Some(n);
+            if mode == "dynamic" {
+                s.fidelity.quasi_static = instrument_in_tube::scene::Switch::Off;
+            }
             let run = simulate(&s, duration, 1e-3, opts.budget);
-            progress(t0, &format!("scaling n = {n}"), &run);
-            ScalingRow { run }
-        })
-        .collect();
+            progress(t0, &format!("scaling {mode} n = {n}"), &run);
+            rows.push(ScalingRow { run, mode });
+        }
+    }
     (rows, duration)
 }
 
@@ -802,7 +805,7 @@ fn targets(r: &Report) -> Vec<Target> {
     let per_s = |n: usize| {
         r.scaling
             .iter()
-            .find(|x| x.run.elements == n && x.run.t_reached > 0.0)
+            .find(|x| x.mode == "auto" && x.run.elements == n && x.run.t_reached > 0.0)
             .filter(|x| x.run.completed() || x.run.status == Status::OverBudget)
             .map(|x| {
                 (

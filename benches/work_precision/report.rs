@@ -132,6 +132,8 @@ pub const PEERS: &[Peer] = &[
 
 pub struct ScalingRow {
     pub run: Run,
+    /// "auto" (the engine's choice: quasi-static on this scene) or "dynamic".
+    pub mode: &'static str,
 }
 
 pub struct Target {
@@ -437,18 +439,19 @@ fn scaling_markdown(out: &mut String, rows: &[ScalingRow], duration: f64) {
     );
     let _ = writeln!(
         out,
-        "`ch4_translation` with n equal elements, rtol 1e-4, {duration} s simulated, sampled every 1 ms. Time per simulated second = CPU time / simulated time.\n"
+        "`ch4_translation` with n equal elements, rtol 1e-4, {duration} s simulated, sampled every 1 ms, as the engine runs it (`auto`: quasi-static and planar on this scene; the target is judged on these rows) and with `fidelity.quasi_static` off (`dynamic`). Time per simulated second = CPU time / simulated time.\n"
     );
     let _ = writeln!(
         out,
-        "| elements | status | {RUN_HEADER} | CPU per simulated s [s] | per element and simulated s [ms] |"
+        "| mode | elements | status | {RUN_HEADER} | CPU per simulated s [s] | per element and simulated s [ms] |"
     );
-    let _ = writeln!(out, "|---:|---|{RUN_RULE}|---:|---:|");
+    let _ = writeln!(out, "|---|---:|---|{RUN_RULE}|---:|---:|");
     for r in rows {
         let per_s = r.run.cpu / r.run.t_reached;
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} |",
+            r.mode,
             r.run.elements,
             status_cell(&r.run),
             run_cells(&r.run),
@@ -711,7 +714,11 @@ pub fn csv(r: &Report) -> String {
             &mut out,
             "scaling",
             "ch4_translation",
-            "uniform",
+            if row.mode == "auto" {
+                "uniform"
+            } else {
+                "uniform_dynamic"
+            },
             "implicit",
             "sweep",
             1e-4,
