@@ -17,6 +17,7 @@
 
 pub mod constraints;
 pub mod explicit;
+mod newton;
 pub mod quasi_static;
 pub mod system;
 pub mod tr_bdf2;

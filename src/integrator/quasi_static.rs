@@ -38,6 +38,7 @@
 //! correction is zero.
 
 use super::constraints::{self, Link};
+use super::newton::{self, Progress};
 use super::{
     ErrorScales, IntegrationError, IntegratorState, IntegratorStats, MechanicalSystem, NodeStates,
     QuadratureRates,
@@ -50,8 +51,6 @@ use nalgebra::{Matrix3, SMatrix, Vector3};
 /// Newton corrections per step that the system's trust region may shorten, on top of
 /// `max_newton_iterations`.
 const MAX_LIMITED_ITERATIONS: usize = 12;
-/// Newton-correction norm (in error-scale units) below which a step has converged.
-const NEWTON_TOLERANCE: f64 = 0.05;
 
 /// Work space of the quasi-static stepper; allocate once per model.
 pub struct QuasiStatic {
@@ -272,13 +271,9 @@ impl QuasiStatic {
             }
             self.lu.solve_in_place(&mut self.rhs);
             for i in 0..n {
-                self.dv[i] =
-                    Vector3::new(self.rhs[7 * i], self.rhs[7 * i + 1], self.rhs[7 * i + 2]) / h;
-                self.dw[i] = Vector3::new(
-                    self.rhs[7 * i + 3],
-                    self.rhs[7 * i + 4],
-                    self.rhs[7 * i + 5],
-                ) / h;
+                let (dx, dth) = node_correction(&self.rhs, i);
+                self.dv[i] = dx / h;
+                self.dw[i] = dth / h;
             }
             let alpha = sys.newton_step_limit(&self.dv, &self.dw);
             let limited = alpha < 1.0;
@@ -289,12 +284,7 @@ impl QuasiStatic {
             let mut acc = 0.0;
             let z = Vector3::zeros();
             for i in 0..n {
-                let dx = Vector3::new(self.rhs[7 * i], self.rhs[7 * i + 1], self.rhs[7 * i + 2]);
-                let dth = Vector3::new(
-                    self.rhs[7 * i + 3],
-                    self.rhs[7 * i + 4],
-                    self.rhs[7 * i + 5],
-                );
+                let (dx, dth) = node_correction(&self.rhs, i);
                 acc += sc.node_sq(&dx, &dth, &z, &z, 0.0, 0.0);
             }
             let norm = (acc / (6.0 * n as f64)).sqrt();
@@ -313,12 +303,7 @@ impl QuasiStatic {
                 continue;
             }
             for i in 0..n {
-                let dx = Vector3::new(self.rhs[7 * i], self.rhs[7 * i + 1], self.rhs[7 * i + 2]);
-                let dth = Vector3::new(
-                    self.rhs[7 * i + 3],
-                    self.rhs[7 * i + 4],
-                    self.rhs[7 * i + 5],
-                );
+                let (dx, dth) = node_correction(&self.rhs, i);
                 self.trial.x[i] += dx;
                 self.trial.r[i] = orthonormalize(&(exp_so3(&dth) * self.trial.r[i]));
                 if constrained {
@@ -336,19 +321,17 @@ impl QuasiStatic {
                 self.tangents_valid = false;
                 continue;
             }
-            let rate = norm / prev_norm;
-            if norm < NEWTON_TOLERANCE
-                || (it > 1 && rate < 0.9 && norm * rate / (1.0 - rate) < NEWTON_TOLERANCE)
-            {
+            if newton::converged(it, norm, prev_norm) {
                 Self::set_rates(&mut self.trial, xn, h);
                 return Ok(Some(power));
             }
-            if it > 1 && rate > 0.9 || (it >= 3 && rate > 0.5 && !refreshed) {
-                if refreshed {
-                    return Ok(None);
+            match newton::progress(it, norm / prev_norm, refreshed) {
+                Progress::Continue => {}
+                Progress::Refresh => {
+                    self.tangents_valid = false;
+                    refreshed = true;
                 }
-                self.tangents_valid = false;
-                refreshed = true;
+                Progress::Fail => return Ok(None),
             }
             prev_norm = norm;
         }
@@ -501,6 +484,15 @@ impl super::StepMethod for QuasiStatic {
     ) -> Result<Option<f64>, IntegrationError> {
         self.step_impl(sys, state, h)
     }
+}
+
+/// Node i's (δx [m], δθ [rad]) in a Newton right-hand side of 7 entries per node.
+fn node_correction(rhs: &[f64], i: usize) -> (Vector3<f64>, Vector3<f64>) {
+    let b = &rhs[7 * i..7 * i + 6];
+    (
+        Vector3::new(b[0], b[1], b[2]),
+        Vector3::new(b[3], b[4], b[5]),
+    )
 }
 
 #[cfg(test)]

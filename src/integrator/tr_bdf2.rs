@@ -18,6 +18,7 @@
 //! accelerations from [M, Gᵀ; G, 0]·[a; λ] = [f; −(c̈ − G·a)].
 
 use super::constraints::{self, Link};
+use super::newton::{self, Progress};
 use super::system::spatial_inertia;
 use super::{
     ErrorScales, IntegrationError, IntegratorState, IntegratorStats, MechanicalSystem, NodeStates,
@@ -876,11 +877,7 @@ impl TrBdf2 {
                 self.tangents_valid = false;
                 continue;
             }
-            if norm < 0.05
-                || (it > 1
-                    && norm / prev_norm < 0.9
-                    && norm * (norm / prev_norm) / (1.0 - norm / prev_norm) < 0.05)
-            {
+            if newton::converged(it, norm, prev_norm) {
                 // Update the configuration to the final iterate.
                 let stage = if which == 2 {
                     &mut self.s2
@@ -896,13 +893,13 @@ impl TrBdf2 {
                     "  stage {which} it {it}: norm {norm:.3e} rate {rate:.3} refreshed {refreshed}"
                 );
             }
-            if it > 1 && rate > 0.9 || (it >= 3 && rate > 0.5 && !refreshed) {
-                if refreshed {
-                    return Ok(false);
+            match newton::progress(it, rate, refreshed) {
+                Progress::Continue => {}
+                Progress::Refresh => {
+                    self.tangents_valid = false;
+                    refreshed = true;
                 }
-                // Slow or diverging with stale tangents: refresh at the current iterate and go on.
-                self.tangents_valid = false;
-                refreshed = true;
+                Progress::Fail => return Ok(false),
             }
             prev_norm = norm;
         }
