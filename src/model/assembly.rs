@@ -827,8 +827,8 @@ impl WireModel {
     }
 
     /// Mechanical energy at a state [J]: (kinetic, beam strain, wall contact potential, tip-spring
-    /// potential). The contact potential integrates the elastic part of Eq. 4.16:
-    /// w·(k/6)(b − a)²ξ³ in the transition, w·k(b − a)²(1/6 + ξ²/2 − ξ/2) beyond it.
+    /// potential). The contact potential is the mouth factor times the elastic part of Eq. 4.16
+    /// integrated ([`ContactLaw::elastic_potential`]), times the site's weight.
     pub fn energy(&mut self, t: f64, s: &NodeStates) -> Energy {
         self.fill_all(t, s);
         let all = &self.all;
@@ -866,18 +866,9 @@ impl WireModel {
                 let Some(proj) = tube.centerline.project(&xo, None) else {
                     continue;
                 };
-                let x_n = proj.distance;
-                if x_n <= law.a {
-                    continue;
-                }
-                let ba = law.b - law.a;
-                let xi = (x_n - law.a) / ba;
-                e.contact += weight
-                    * if xi <= 1.0 {
-                        law.k / 6.0 * ba * ba * xi.powi(3)
-                    } else {
-                        law.k * ba * ba * (1.0 / 6.0 + 0.5 * xi * xi - 0.5 * xi)
-                    };
+                // The mouths scale the wall's potential: w(s)·U(x_n).
+                e.contact +=
+                    weight * law.mouth_factor(proj.s) * law.elastic_potential(proj.distance);
             }
         }
         if let Some(sp) = &self.tip_spring {

@@ -191,6 +191,50 @@ impl ContactLaw {
         }
     }
 
+    /// dw/ds [1/m] of [`ContactLaw::mouth_factor`]: 6u(1 − u)/ℓ_m toward the inside of the tube
+    /// (positive near the entry, negative near the exit), 0 deeper inside and beyond the ends.
+    #[inline]
+    pub fn mouth_slope<T: RealField + Copy>(&self, s: T) -> T {
+        if self.mouth_length <= 0.0 {
+            return T::zero();
+        }
+        let near_entry = s < c(0.5 * self.tube_length);
+        let d = if near_entry {
+            s
+        } else {
+            c::<T>(self.tube_length) - s
+        };
+        if d <= T::zero() || d >= c(self.mouth_length) {
+            return T::zero();
+        }
+        let u = d / c::<T>(self.mouth_length);
+        let slope = u * (T::one() - u) * c::<T>(6.0 / self.mouth_length);
+        if near_entry {
+            slope
+        } else {
+            -slope
+        }
+    }
+
+    /// The elastic potential U(x_n) of Eq. 4.16 (unweighted) [J/m or J]: (k/6)(b − a)²ξ³ in the
+    /// transition, k(b − a)²(1/6 + ξ²/2 − ξ/2) beyond it, 0 before; −dU/dx_n is the elastic part
+    /// of [`ContactLaw::normal_force`].
+    #[inline]
+    pub fn elastic_potential<T: RealField + Copy>(&self, x_n: T) -> T {
+        let a: T = c(self.a);
+        let ba: T = c(self.b - self.a);
+        if x_n <= a {
+            return T::zero();
+        }
+        let xi = (x_n - a) / ba;
+        let k: T = c(self.k);
+        if xi <= T::one() {
+            k / c::<T>(6.0) * ba * ba * xi * xi * xi
+        } else {
+            k * ba * ba * (c::<T>(1.0 / 6.0) + xi * xi * c::<T>(0.5) - xi * c::<T>(0.5))
+        }
+    }
+
     /// The load at a point P_o with velocity v_o and angular velocity ω_o, given the f64 projection
     /// of P_o's value onto the centerline. Returns None when the point is in the no-contact region.
     pub fn load<T: RealField + Copy>(
@@ -234,7 +278,18 @@ impl ContactLaw {
             friction_power = -ft.dot(&v_t);
             force += ft;
         }
+        // Normal and friction forces act at the wire's surface, r_o·e₁ from its axis.
         let moment = e1.cross(&force) * c::<T>(self.r_o);
+        // The mouth scales the wall's potential, w(s)·U(x_n), a function of the axis point P_o:
+        // its gradient also has the axial part −U·w'(s)·∇s, ∇s = t/(1 − (P − C)·κ), which pushes
+        // a point pressed into the wall out through the mouth (no moment: it is the gradient of a
+        // potential of P_o). Without it the scaled radial force is circulatory (its work around a
+        // closed path is not zero) and pumps energy into a wire in contact at a tube end.
+        let slope = self.mouth_slope(c::<T>(proj.s) + ds);
+        if slope != T::zero() {
+            let grad_s = t / (T::one() - d.dot(&kappa));
+            force -= grad_s * (self.elastic_potential(x_n) * slope * c::<T>(weight));
+        }
         Some(ContactLoad {
             force,
             moment,
@@ -261,6 +316,55 @@ mod tests {
             r_o: 0.25e-3,
             mouth_length: 0.0,
             tube_length: 1.0,
+        }
+    }
+
+    /// Regression (stress seed 213: a frictionless, undamped wire in contact at a tube end gained
+    /// 18 % of its energy, 1e3 J in longer runs): at rest and without friction the contact force
+    /// near a mouth is −∇(w(s)·U(x_n)), the gradient of the potential the energy balance counts,
+    /// with no moment.
+    #[test]
+    fn mouth_load_is_the_gradient_of_the_scaled_potential() {
+        let l = ContactLaw {
+            mu: 0.0,
+            c_w: 0.0,
+            mouth_length: 2e-3,
+            ..law()
+        };
+        // A straight tube along x from 0 to 1 m: s = x, x_n = |(y, z)|.
+        let project = |p: &Vector3<f64>| Projection {
+            s: p.x,
+            point: Vector3::new(p.x, 0.0, 0.0),
+            tangent: Vector3::x(),
+            curvature: Vector3::zeros(),
+            distance: (p.y * p.y + p.z * p.z).sqrt(),
+            hint: crate::geometry::ProjectionHint {
+                segment: 0,
+                param: p.x,
+            },
+        };
+        let phi = |p: &Vector3<f64>| {
+            let pr = project(p);
+            l.mouth_factor(pr.s) * l.elastic_potential(pr.distance)
+        };
+        let z = Vector3::zeros();
+        for (x, y) in [(0.7e-3, 2.0e-3), (1.3e-3, 2.4e-3), (1.0 - 0.5e-3, 2.1e-3)] {
+            let p = Vector3::new(x, y, 0.3e-3);
+            let load = l
+                .load(&p, &z, &z, &p, &project(&p), 1.0)
+                .expect("in contact");
+            let h = 1e-9;
+            for k in 0..3 {
+                let mut dp = Vector3::zeros();
+                dp[k] = h;
+                let fd = -(phi(&(p + dp)) - phi(&(p - dp))) / (2.0 * h);
+                assert!(
+                    (load.force[k] - fd).abs() <= 1e-6 * load.force.norm(),
+                    "at ({x}, {y}): F[{k}] = {} against −∂Φ = {fd}",
+                    load.force[k]
+                );
+            }
+            assert!(load.moment.norm() <= 1e-12 * load.force.norm() * l.r_o);
         }
     }
 
