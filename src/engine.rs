@@ -651,9 +651,7 @@ pub fn static_equilibrium_with(
 /// the out-of-plane translation (along the normal) and rotations (about e1, e2) of every node, so
 /// that their (zero) correction is determined.
 fn hold_out_of_plane(a: &mut BlockTridiagonal<7>, plane: &PlaneOfMotion) {
-    let n = plane.normal;
-    let hold_x = n * n.transpose();
-    let hold_r = plane.e1 * plane.e1.transpose() + plane.e2 * plane.e2.transpose();
+    let (hold_x, hold_r) = plane.out_of_plane_projectors();
     for i in 0..a.n_blocks() {
         let d = a.diag_mut(i);
         let scale_x = d.fixed_view::<3, 3>(0, 0).amax().max(1.0);

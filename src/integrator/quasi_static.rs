@@ -163,8 +163,7 @@ impl QuasiStatic {
         let plane = sys.plane();
         let mut out_of_plane = SMatrix::<f64, 7, 7>::zeros();
         if let Some(p) = plane {
-            let pt = p.normal * p.normal.transpose();
-            let pr = p.e1 * p.e1.transpose() + p.e2 * p.e2.transpose();
+            let (pt, pr) = p.out_of_plane_projectors();
             out_of_plane.fixed_view_mut::<3, 3>(0, 0).copy_from(&pt);
             out_of_plane.fixed_view_mut::<3, 3>(3, 3).copy_from(&pr);
         }

@@ -523,11 +523,8 @@ impl TrBdf2 {
         self.plane = plane;
         if let Some(p) = plane {
             let mut q = SMatrix::<f64, 7, 4>::zeros();
-            for a in 0..3 {
-                q[(a, 0)] = p.e1[a];
-                q[(a, 1)] = p.e2[a];
-                q[(3 + a, 2)] = p.normal[a];
-            }
+            q.fixed_view_mut::<6, 3>(0, 0)
+                .copy_from(&p.in_plane_basis());
             q[(6, 3)] = 1.0;
             self.reduction = q;
             let mut sel = [(0, 0.0); 4];

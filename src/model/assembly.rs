@@ -217,13 +217,10 @@ impl SeedBasis<6> {
 
 impl SeedBasis<3> {
     fn planar(p: &PlaneOfMotion) -> Self {
-        let mut b = SMatrix::<f64, 6, 3>::zeros();
-        for a in 0..3 {
-            b[(a, 0)] = p.e1[a];
-            b[(a, 1)] = p.e2[a];
-            b[(3 + a, 2)] = p.normal[a];
+        SeedBasis {
+            b: p.in_plane_basis(),
+            identity: false,
         }
-        SeedBasis { b, identity: false }
     }
 }
 

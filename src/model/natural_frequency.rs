@@ -100,12 +100,9 @@ pub fn lowest_natural_frequency<S: MechanicalSystem>(
     }
     let mut out_of_plane = SMatrix::<f64, 6, 6>::zeros();
     if let Some(p) = plane {
-        out_of_plane
-            .fixed_view_mut::<3, 3>(0, 0)
-            .copy_from(&(p.normal * p.normal.transpose()));
-        out_of_plane
-            .fixed_view_mut::<3, 3>(3, 3)
-            .copy_from(&(p.e1 * p.e1.transpose() + p.e2 * p.e2.transpose()));
+        let (pt, pr) = p.out_of_plane_projectors();
+        out_of_plane.fixed_view_mut::<3, 3>(0, 0).copy_from(&pt);
+        out_of_plane.fixed_view_mut::<3, 3>(3, 3).copy_from(&pr);
     }
     let lengths = sys.chain_lengths().map(|l| l.to_vec());
     let mut links = vec![Link::default(); n];
@@ -243,23 +240,7 @@ pub fn lowest_natural_frequency<S: MechanicalSystem>(
 /// Characteristic frequency [Hz] of one input profile (module doc).
 pub fn profile_frequency(p: &Profile) -> f64 {
     match p {
-        Profile::Zero {} => 0.0,
-        Profile::Sine {
-            amplitude,
-            frequency,
-            ..
-        }
-        | Profile::CosineOffset {
-            amplitude,
-            frequency,
-            ..
-        } => {
-            if *amplitude == 0.0 {
-                0.0
-            } else {
-                frequency.abs()
-            }
-        }
+        Profile::Zero {} | Profile::Sine { .. } | Profile::CosineOffset { .. } => p.max_frequency(),
         Profile::ConstantSpeed {
             speed,
             reversal_period,

@@ -168,6 +168,29 @@ pub struct PlaneOfMotion {
     pub e2: Vector3<f64>,
 }
 
+impl PlaneOfMotion {
+    /// A node's three planar degrees of freedom in its six (δx, δθ): the columns (e1, 0),
+    /// (e2, 0) and (0, normal).
+    pub fn in_plane_basis(&self) -> nalgebra::SMatrix<f64, 6, 3> {
+        let mut b = nalgebra::SMatrix::<f64, 6, 3>::zeros();
+        for a in 0..3 {
+            b[(a, 0)] = self.e1[a];
+            b[(a, 1)] = self.e2[a];
+            b[(3 + a, 2)] = self.normal[a];
+        }
+        b
+    }
+
+    /// The projectors onto a node's out-of-plane degrees of freedom: the translation along the
+    /// normal (n·nᵀ) and the rotations about e1 and e2 (e1·e1ᵀ + e2·e2ᵀ).
+    pub fn out_of_plane_projectors(&self) -> (nalgebra::Matrix3<f64>, nalgebra::Matrix3<f64>) {
+        (
+            self.normal * self.normal.transpose(),
+            self.e1 * self.e1.transpose() + self.e2 * self.e2.transpose(),
+        )
+    }
+}
+
 /// Stand-alone run description (CLI); the FMU ignores it and takes inputs from the master.
 #[derive(Debug, Clone)]
 pub struct InputSpec {
