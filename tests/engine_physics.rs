@@ -9,7 +9,7 @@ use instrument_in_tube::linalg::BlockTridiagonal;
 use instrument_in_tube::math::exp_so3;
 use instrument_in_tube::model::beam::{element_loads, ElementProps};
 use instrument_in_tube::model::WireModel;
-use instrument_in_tube::scene::{Scene, ValidatedScene};
+use instrument_in_tube::scene::{ContactPointsSpec, Scene, ValidatedScene};
 use nalgebra::{SVector, Vector3};
 use std::path::Path;
 
@@ -63,7 +63,27 @@ fn perturbed(s: &NodeStates, node: usize, dof: usize, h: f64) -> NodeStates {
 
 #[test]
 fn tangents_match_finite_differences_on_a_curved_contacting_rotating_sliding_wire() {
+    check_tangents(ContactPointsSpec::NodesAndMidpoints, false);
+}
+
+/// The line contact's Gauss points (Hermite interpolation of position, rates and virtual work)
+/// have exact tangents too.
+#[test]
+fn line_contact_tangents_match_finite_differences() {
+    check_tangents(ContactPointsSpec::Line, false);
+}
+
+/// With the friction's normal force and frame lagged (the line-search stage solver), the
+/// tangents are those of the lagged loads: the friction depends on the rates only.
+#[test]
+fn lagged_friction_tangents_match_finite_differences() {
+    check_tangents(ContactPointsSpec::NodesAndMidpoints, true);
+    check_tangents(ContactPointsSpec::Line, true);
+}
+
+fn check_tangents(points: ContactPointsSpec, lagged: bool) {
     let mut sc = scene("ch4_translation.json");
+    sc.tube.as_mut().expect("tube").contact_points = points;
     sc.contact.mu = 0.5;
     sc.inputs.rotation = Profile::Sine {
         amplitude: 1.0,
@@ -85,6 +105,14 @@ fn tangents_match_finite_differences_on_a_curved_contacting_rotating_sliding_wir
         report.contact.count
     );
     assert!(s.v.iter().any(|v| v.norm() > 1e-2) && s.w.iter().any(|w| w.norm() > 1.0));
+    if lagged {
+        // Lag the normal forces of this configuration; the perturbed evaluations keep them.
+        assert_eq!(model.lag_friction(), f64::INFINITY);
+        assert!(
+            model.lag_friction() == 0.0,
+            "a second lag at the same state changes nothing"
+        );
+    }
     let mut k = BlockTridiagonal::<6>::zeros(n);
     let mut c = BlockTridiagonal::<6>::zeros(n);
     model.tangents(t, &s, &mut k, &mut c).unwrap();
@@ -155,7 +183,10 @@ fn tangents_match_finite_differences_on_a_curved_contacting_rotating_sliding_wir
             assert!(err < 1e-6, "node {node} dof {dof}: relative error {err:e}");
         }
     }
-    println!("tangent vs finite differences: worst column relative error {worst:.2e}");
+    model.release_friction_lag();
+    println!(
+        "tangent vs finite differences ({points:?}, lagged {lagged}): worst column relative error {worst:.2e}"
+    );
 }
 
 #[test]
@@ -335,4 +366,43 @@ fn static_equilibrium_converges_in_non_planar_tubes() {
         println!("{name}: tip moves {moved:.2e} m in the first ms at rest");
         assert!(moved < 1e-6, "{name}: not at rest, the tip moved {moved} m");
     }
+}
+
+/// The line-search stage solver (lagged friction, exact line search on the incremental
+/// potential) solves the same equations as the trust-region solver: on the chapter-5 combined
+/// motion through the start of the rotation (1.75 s) the two runs agree on F_in and M_in to the
+/// tolerance's order, and the line search needs fewer retried steps for Newton failures.
+#[test]
+fn line_search_stage_solver_agrees_with_the_trust_region_solver_and_fails_less() {
+    use instrument_in_tube::scene::StageSolverSpec;
+    let run = |solver: StageSolverSpec| {
+        let mut sc = scene("ch5_combined.json");
+        sc.solver.stage_solver = solver;
+        let mut sim = Simulation::new(&valid(&sc)).expect("equilibrium");
+        let mut rows = Vec::new();
+        for k in 1..=110 {
+            sim.advance_to(1.7 + 0.002 * k as f64).expect("advance");
+            let o = sim.outputs().expect("outputs");
+            rows.push((o.f_in, o.m_in));
+        }
+        (rows, sim.stats().newton_failures)
+    };
+    let (a, fail_tr) = run(StageSolverSpec::TrustRegion);
+    let (b, fail_ls) = run(StageSolverSpec::LineSearch);
+    let rel = |pick: &dyn Fn(&(f64, f64)) -> f64| {
+        let num: f64 = a
+            .iter()
+            .zip(&b)
+            .map(|(x, y)| (pick(x) - pick(y)).powi(2))
+            .sum();
+        let den: f64 = a.iter().map(|x| pick(x).powi(2)).sum();
+        (num / den).sqrt()
+    };
+    let (e_f, e_m) = (rel(&|r| r.0), rel(&|r| r.1));
+    println!(
+        "ch5 1.7-1.92 s: F_in rel. RMS {e_f:.2e}, M_in {e_m:.2e}; Newton failures: trust region \
+         {fail_tr}, line search {fail_ls}"
+    );
+    assert!(e_f < 2e-3 && e_m < 2e-2, "F_in {e_f:e}, M_in {e_m:e}");
+    assert!(fail_ls < fail_tr, "{fail_ls} vs {fail_tr}");
 }

@@ -90,6 +90,19 @@ pub trait MechanicalSystem {
     fn newton_step_limit(&self, _dv: &[Vector3<f64>], _dw: &[Vector3<f64>]) -> f64 {
         1.0
     }
+    /// Lags the friction (see [`crate::model::contact::LaggedNormal`]): from now until
+    /// [`MechanicalSystem::release_friction_lag`], the loads and tangents use the normal forces and
+    /// contact frames of the last load evaluation in the friction law, which makes the friction a
+    /// function of the velocities only, the gradient of a convex dissipation potential. Called
+    /// again, it updates the lag to the last evaluation (an outer iteration). Returns the largest
+    /// change this update made to a point's normal force (and frame, times |F_n|), relative to
+    /// the largest normal force (∞ at the first call); 0 for a system without friction (the
+    /// default).
+    fn lag_friction(&mut self) -> f64 {
+        0.0
+    }
+    /// Ends the lag: the friction uses the current normal force again.
+    fn release_friction_lag(&mut self) {}
     /// The plane the system's motion is confined to when it runs as a planar model (three
     /// degrees of freedom per node: the translations along `e1`, `e2` and the rotation about
     /// `normal`); None for the full 3-D model. A planar system's loads have no out-of-plane

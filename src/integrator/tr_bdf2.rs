@@ -26,7 +26,7 @@ use super::{
 };
 use crate::linalg::{BlockTridiagonal, BlockTridiagonalLu};
 use crate::math::{dexp_inv_apply, exp_so3, orthonormalize, skew};
-use crate::scene::{PlaneOfMotion, SolverParams};
+use crate::scene::{PlaneOfMotion, SolverParams, StageSolver};
 use nalgebra::{Matrix3, SMatrix, Vector3};
 use std::sync::Arc;
 
@@ -38,6 +38,11 @@ const W: f64 = SQRT2 / 4.0;
 const E1: f64 = W - (1.0 - W) / 3.0;
 const E2: f64 = W - (3.0 * W + 1.0) / 3.0;
 const E3: f64 = D - D / 3.0;
+/// Newton iterations per stage whose step the line search shortened, on top of
+/// `max_newton_iterations`.
+const MAX_DAMPED_ITERATIONS: usize = 12;
+/// Residual evaluations of one line search.
+const MAX_LINE_SEARCH_EVALUATIONS: usize = 8;
 /// Newton iterations per stage whose correction the system may shorten (its trust region), on
 /// top of `max_newton_iterations`.
 const MAX_LIMITED_ITERATIONS: usize = 12;
@@ -199,6 +204,9 @@ pub struct TrBdf2 {
     f: Vec<Vector3<f64>>,
     tau: Vec<Vector3<f64>>,
     rhs: Vec<f64>,
+    /// The stage residual (7 entries per node) and the Newton direction (line search).
+    res: Vec<f64>,
+    dir: Vec<f64>,
     /// Velocity corrections hd·δa, hd·δα of one Newton iteration (for the system's step limit).
     dv: Vec<Vector3<f64>>,
     dw: Vec<Vector3<f64>>,
@@ -247,6 +255,8 @@ impl TrBdf2 {
             f: vec![Vector3::zeros(); n_nodes],
             tau: vec![Vector3::zeros(); n_nodes],
             rhs: vec![0.0; 7 * n_nodes],
+            res: vec![0.0; 7 * n_nodes],
+            dir: vec![0.0; 7 * n_nodes],
             dv: vec![Vector3::zeros(); n_nodes],
             dw: vec![Vector3::zeros(); n_nodes],
             last_step: vec![0.0; 7 * n_nodes],
@@ -648,16 +658,16 @@ impl TrBdf2 {
         }
     }
 
-    /// Newton solve of one implicit stage; true on convergence.
-    #[allow(clippy::too_many_arguments)]
-    fn solve_stage<S: MechanicalSystem>(
+    /// Newton solve of one implicit stage with the thesis' friction law as it is (normal force
+    /// not lagged), globalised by the system's trust region on the sliding velocity
+    /// ([`MechanicalSystem::newton_step_limit`]) and Deuflhard's natural monotonicity test
+    /// (`solver.stage_solver: "trust_region"`); true on convergence.
+    fn solve_stage_trust_region<S: MechanicalSystem>(
         &mut self,
         sys: &mut S,
-        which: usize,
+        stage: &mut Stage,
         t_stage: f64,
-        hd: f64,
-        base: &StageBase,
-        rn: &[Matrix3<f64>],
+        (hd, base, rn): (f64, &StageBase, &[Matrix3<f64>]),
         xn: &NodeStates,
     ) -> Result<bool, IntegrationError> {
         let n = self.n;
@@ -675,14 +685,7 @@ impl TrBdf2 {
         while it < max_it {
             it += 1;
             let mut fresh_now = false;
-            {
-                let stage = if which == 2 {
-                    &mut self.s2
-                } else {
-                    &mut self.s3
-                };
-                Self::stage_configuration(stage, base, hd, rn, &mut self.trial);
-            }
+            Self::stage_configuration(stage, base, hd, rn, &mut self.trial);
             let power = match sys.loads(t_stage, &self.trial, &mut self.f, &mut self.tau) {
                 Ok(p) => p,
                 Err(e) => {
@@ -696,11 +699,7 @@ impl TrBdf2 {
             if let Some(lengths) = lengths {
                 let (xb, _, _) = sys.base_motion(t_stage);
                 constraints::links(&xb, &self.trial.x, lengths, &mut self.links);
-                let lambda = if which == 2 {
-                    &self.s2.lambda
-                } else {
-                    &self.s3.lambda
-                };
+                let lambda = &stage.lambda;
                 constraints::add_forces(&self.links, lambda, &mut self.f);
             }
             let mut power = power;
@@ -710,11 +709,6 @@ impl TrBdf2 {
             if !self.tangents_valid || self.factored_hd != hd {
                 // Borrow the trial state and the stage tensions out of self without copying.
                 let trial = std::mem::replace(&mut self.trial, NodeStates::zeros(0));
-                let stage = if which == 2 {
-                    &mut self.s2
-                } else {
-                    &mut self.s3
-                };
                 let lambda = std::mem::take(&mut stage.lambda);
                 let mut ok = true;
                 if !self.tangents_valid {
@@ -728,11 +722,6 @@ impl TrBdf2 {
                     ok = self.factor(sys, hd, &trial, &lambda);
                 }
                 self.trial = trial;
-                let stage = if which == 2 {
-                    &mut self.s2
-                } else {
-                    &mut self.s3
-                };
                 stage.lambda = lambda;
                 if !ok {
                     return Ok(false);
@@ -740,18 +729,9 @@ impl TrBdf2 {
             }
             if constrained {
                 let (_, vb, _) = sys.base_motion(t_stage);
-                let l0 = if which == 2 {
-                    self.s2.lambda[0]
-                } else {
-                    self.s3.lambda[0]
-                };
+                let l0 = stage.lambda[0];
                 power[1] -= l0 * self.links[0].e.dot(&vb);
             }
-            let stage = if which == 2 {
-                &mut self.s2
-            } else {
-                &mut self.s3
-            };
             stage.power = power;
             for i in 0..n {
                 let m = sys.mass(i);
@@ -876,19 +856,12 @@ impl TrBdf2 {
             }
             if newton::converged(it, norm, prev_norm) {
                 // Update the configuration to the final iterate.
-                let stage = if which == 2 {
-                    &mut self.s2
-                } else {
-                    &mut self.s3
-                };
                 Self::stage_configuration(stage, base, hd, rn, &mut self.trial);
                 return Ok(true);
             }
             let rate = norm / prev_norm;
             if crate::debug_enabled() && std::env::var_os("WIRE_DEBUG_NEWTON").is_some() {
-                eprintln!(
-                    "  stage {which} it {it}: norm {norm:.3e} rate {rate:.3} refreshed {refreshed}"
-                );
+                eprintln!("  it {it}: norm {norm:.3e} rate {rate:.3} refreshed {refreshed}");
             }
             match newton::progress(it, rate, refreshed) {
                 Progress::Continue => {}
@@ -903,6 +876,327 @@ impl TrBdf2 {
         Ok(false)
     }
 
+    /// Solves one implicit stage with the scene's stage solver; true on convergence.
+    fn solve<S: MechanicalSystem>(
+        &mut self,
+        sys: &mut S,
+        stage: &mut Stage,
+        t_stage: f64,
+        geometry: (f64, &StageBase, &[Matrix3<f64>]),
+        xn: &NodeStates,
+    ) -> Result<bool, IntegrationError> {
+        match self.params.stage_solver {
+            StageSolver::TrustRegion => {
+                self.solve_stage_trust_region(sys, stage, t_stage, geometry, xn)
+            }
+            StageSolver::LineSearch => self.solve_stage(sys, stage, t_stage, geometry, xn),
+        }
+    }
+
+    /// Evaluates the stage residual r = [m·a − f + Gᵀλ; J_s·α + ω × J_s·ω − τ; c/(hd)²] at the
+    /// configuration implied by `stage`'s (a, α) into `res` (7 entries per node), and the stage's
+    /// quadrature rates. False when the system cannot be evaluated there or the residual is not
+    /// finite (the caller treats it as a step too far).
+    fn stage_residual<S: MechanicalSystem>(
+        &mut self,
+        sys: &mut S,
+        stage: &mut Stage,
+        t_stage: f64,
+        (hd, base, rn): (f64, &StageBase, &[Matrix3<f64>]),
+    ) -> bool {
+        Self::stage_configuration(stage, base, hd, rn, &mut self.trial);
+        let mut power = match sys.loads(t_stage, &self.trial, &mut self.f, &mut self.tau) {
+            Ok(p) => p,
+            Err(e) => {
+                if crate::debug_enabled() {
+                    eprintln!("t {t_stage:.6e}: load evaluation failed: {e}");
+                }
+                return false;
+            }
+        };
+        self.stats.load_evaluations += 1;
+        let constrained = if let Some(lengths) = sys.chain_lengths() {
+            let (xb, vb, _) = sys.base_motion(t_stage);
+            constraints::links(&xb, &self.trial.x, lengths, &mut self.links);
+            constraints::add_forces(&self.links, &stage.lambda, &mut self.f);
+            power[1] -= stage.lambda[0] * self.links[0].e.dot(&vb);
+            true
+        } else {
+            false
+        };
+        stage.power = power;
+        for i in 0..self.n {
+            let js = spatial_inertia(&self.trial.r[i], &sys.inertia(i));
+            let w = stage.w[i];
+            let rf = stage.a[i] * sys.mass(i) - self.f[i];
+            let rm = js * stage.alpha[i] + w.cross(&(js * w)) - self.tau[i];
+            for a in 0..3 {
+                self.res[7 * i + a] = rf[a];
+                self.res[7 * i + 3 + a] = rm[a];
+            }
+            self.res[7 * i + 6] = if constrained {
+                self.links[i].c / (hd * hd)
+            } else {
+                0.0
+            };
+        }
+        self.res.iter().all(|z| z.is_finite())
+    }
+
+    /// Makes the iteration matrix valid for `hd` at the current trial state: refreshes the
+    /// tangents if they were invalidated and refactorises. Ok(None) when the factorisation fails,
+    /// Ok(Some(fresh)) with `fresh` true when the tangents were evaluated here.
+    fn ensure_iteration_matrix<S: MechanicalSystem>(
+        &mut self,
+        sys: &mut S,
+        t_stage: f64,
+        hd: f64,
+        lambda: &[f64],
+    ) -> Result<Option<bool>, IntegrationError> {
+        let mut fresh = false;
+        if self.tangents_valid && self.factored_hd == hd {
+            return Ok(Some(false));
+        }
+        let trial = std::mem::replace(&mut self.trial, NodeStates::zeros(0));
+        let mut result = Ok(Some(true));
+        if !self.tangents_valid {
+            result = self
+                .refresh_tangents(sys, t_stage, &trial)
+                .map(|_| Some(true));
+            fresh = true;
+        }
+        if result.is_ok() && self.factored_hd != hd && !self.factor(sys, hd, &trial, lambda) {
+            result = Ok(None);
+        }
+        self.trial = trial;
+        result.map(|o| o.map(|_| fresh))
+    }
+
+    /// Σ d·r over the dynamic rows (a, α) of the Newton direction `dir` and the residual `res`:
+    /// the derivative along `dir` of the stage's incremental potential (up to the factor (hd)²),
+    /// for the line search.
+    fn directional_derivative(&self) -> f64 {
+        self.dir
+            .chunks_exact(7)
+            .zip(self.res.chunks_exact(7))
+            .map(|(d, r)| (0..6).map(|k| d[k] * r[k]).sum::<f64>())
+            .sum()
+    }
+
+    /// Adds `s`·`dir` to the stage's unknowns (a, α, λ).
+    fn move_stage(stage: &mut Stage, dir: &[f64], s: f64, constrained: bool) {
+        for (i, d) in dir.chunks_exact(7).enumerate() {
+            for c in 0..3 {
+                stage.a[i][c] += s * d[c];
+                stage.alpha[i][c] += s * d[3 + c];
+            }
+            if constrained {
+                stage.lambda[i] += s * d[6];
+            }
+        }
+    }
+
+    /// Weighted RMS size of the Newton correction `dir` in state terms (Δv = hd·Δa,
+    /// Δx = (hd)²·Δa), in units of the error tolerance.
+    fn correction_norm(&self, stage: &Stage, hd: f64, xn: &NodeStates) -> f64 {
+        let sc = self.scales;
+        let mut acc = 0.0;
+        for (i, d) in self.dir.chunks_exact(7).enumerate() {
+            let da = Vector3::new(d[0], d[1], d[2]);
+            let dal = Vector3::new(d[3], d[4], d[5]);
+            let v_ref = xn.v[i].norm().max(stage.v[i].norm());
+            let w_ref = xn.w[i].norm().max(stage.w[i].norm());
+            acc += sc.node_sq(
+                &(da * hd * hd),
+                &(dal * hd * hd),
+                &(da * hd),
+                &(dal * hd),
+                v_ref,
+                w_ref,
+            );
+        }
+        (acc / (12.0 * self.n as f64)).sqrt()
+    }
+
+    /// Newton solve of one implicit stage; true on convergence.
+    ///
+    /// The stage is the minimisation of an incremental potential: inertia, elastic energy, the
+    /// wall's potential and the friction's dissipation potential with the normal force lagged
+    /// ([`MechanicalSystem::lag_friction`]), whose gradient is the residual. Each Newton
+    /// direction d is followed by an exact line search along d on that potential: the root of
+    /// g(s) = d·r(y + s·d) (the potential's slope along d) in (0, 1] by the Illinois method when the
+    /// full step overshoots the minimum (g(1) > ½|g(0)|). On regularised friction a full step
+    /// across a reversal of the sliding (where tanh saturates between iterate and solution)
+    /// overshoots by orders of magnitude; the search stops it where the potential is least.
+    /// When the iterate has converged, the lag is updated to it (outer iteration); if that changes
+    /// a friction bound enough to move a node by 1 % of the position tolerance, Newton goes on.
+    fn solve_stage<S: MechanicalSystem>(
+        &mut self,
+        sys: &mut S,
+        stage: &mut Stage,
+        t_stage: f64,
+        geometry: (f64, &StageBase, &[Matrix3<f64>]),
+        xn: &NodeStates,
+    ) -> Result<bool, IntegrationError> {
+        let hd = geometry.0;
+        let constrained = sys.chain_lengths().is_some();
+        // The lag is consistent when no normal force moved by more than rtol of the largest.
+        let lag_tolerance = self.scales.rtol;
+        sys.lag_friction();
+        let max_it = self.params.max_newton_iterations;
+        let mut prev_norm = f64::INFINITY;
+        let mut refreshed = false;
+        let (mut it, mut damped) = (0, 0);
+        if !self.stage_residual(sys, stage, t_stage, geometry) {
+            return Ok(false);
+        }
+        while it < max_it {
+            it += 1;
+            self.stats.newton_iterations += 1;
+            let Some(fresh) = self.ensure_iteration_matrix(sys, t_stage, hd, &stage.lambda)? else {
+                return Ok(false);
+            };
+            refreshed |= fresh;
+            for (d, r) in self.dir.iter_mut().zip(&self.res) {
+                *d = -r;
+            }
+            solve_reduced(
+                self.plane.is_some(),
+                &self.reduction,
+                &self.cache.lu,
+                &self.cache.lu_red,
+                &mut self.dir,
+                &mut self.rhs_red,
+            );
+            let norm = self.correction_norm(stage, hd, xn);
+            if !norm.is_finite() {
+                return Ok(false);
+            }
+            if newton::converged(it, norm, prev_norm) {
+                Self::move_stage(stage, &self.dir, 1.0, constrained);
+                Self::stage_configuration(stage, geometry.1, hd, geometry.2, &mut self.trial);
+                // Outer iteration: the lag follows the converged iterate.
+                if sys.lag_friction() <= lag_tolerance {
+                    return Ok(true);
+                }
+                if !self.stage_residual(sys, stage, t_stage, geometry) {
+                    return Ok(false);
+                }
+                prev_norm = f64::INFINITY;
+                continue;
+            }
+            let s = self.line_search(sys, stage, t_stage, geometry, constrained)?;
+            if s == 0.0 {
+                return Ok(false);
+            }
+            if s < 1.0 {
+                // A damped step is no Newton step: no rate test, its own budget; the tangents
+                // were wrong where the step went, so take them again at the new iterate.
+                self.stats.limited_iterations += 1;
+                damped += 1;
+                if damped > MAX_DAMPED_ITERATIONS {
+                    return Ok(false);
+                }
+                it -= 1;
+                prev_norm = f64::INFINITY;
+                self.tangents_valid = false;
+                continue;
+            }
+            let rate = norm / prev_norm;
+            if crate::debug_enabled() && std::env::var_os("WIRE_DEBUG_NEWTON").is_some() {
+                eprintln!("  t {t_stage:.6e} it {it}: norm {norm:.3e} rate {rate:.3} refreshed {refreshed}");
+            }
+            // Slow convergence: take the tangents afresh at the iterate (full Newton from then
+            // on while it stays slow). A large correction after a refresh is no failure: the
+            // line search keeps each step on the potential's way down.
+            if newton::progress(it, rate, false) != Progress::Continue {
+                self.tangents_valid = false;
+                refreshed = true;
+            }
+            prev_norm = norm;
+        }
+        Ok(false)
+    }
+
+    /// The line search of [`TrBdf2::solve_stage`] along `dir` from the stage's current unknowns,
+    /// whose residual is in `res`: moves the stage to y + s·d with s ∈ (0, 1] and leaves its
+    /// residual in `res`; returns s (0: no point along d could be evaluated).
+    fn line_search<S: MechanicalSystem>(
+        &mut self,
+        sys: &mut S,
+        stage: &mut Stage,
+        t_stage: f64,
+        geometry: (f64, &StageBase, &[Matrix3<f64>]),
+        constrained: bool,
+    ) -> Result<f64, IntegrationError> {
+        let g0 = self.directional_derivative();
+        Self::move_stage(stage, &self.dir, 1.0, constrained);
+        let mut ok = self.stage_residual(sys, stage, t_stage, geometry);
+        if ok && (g0 >= 0.0 || self.directional_derivative() <= 0.5 * g0.abs()) {
+            // Not a descent direction (stale or non-symmetric tangents: leave it to the rate
+            // test), or no overshoot: the full step.
+            return Ok(1.0);
+        }
+        // Bracket [lo, hi] with g(lo) < 0 < g(hi); a point that cannot be evaluated counts as
+        // beyond the minimum.
+        let (mut lo, mut g_lo) = (0.0, g0);
+        let (mut hi, mut g_hi) = (
+            1.0,
+            if ok {
+                self.directional_derivative()
+            } else {
+                f64::NAN
+            },
+        );
+        let mut s_now = 1.0;
+        let mut side = 0i8;
+        for _ in 0..MAX_LINE_SEARCH_EVALUATIONS {
+            let s = if g_hi.is_finite() {
+                // Illinois: regula falsi, halving the weight of an end kept twice.
+                (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
+            } else {
+                0.5 * (lo + hi)
+            };
+            let s = s.clamp(lo + 0.01 * (hi - lo), hi - 0.01 * (hi - lo));
+            Self::move_stage(stage, &self.dir, s - s_now, constrained);
+            s_now = s;
+            self.stats.backtracks += 1;
+            ok = self.stage_residual(sys, stage, t_stage, geometry);
+            let g = if ok {
+                self.directional_derivative()
+            } else {
+                f64::NAN
+            };
+            if ok && g.abs() <= 0.3 * g0.abs() {
+                return Ok(s);
+            }
+            if ok && g < 0.0 {
+                lo = s;
+                g_lo = g;
+                if side == -1 && g_hi.is_finite() {
+                    g_hi *= 0.5;
+                }
+                side = -1;
+            } else {
+                hi = s;
+                g_hi = g;
+                if side == 1 {
+                    g_lo *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        if ok {
+            return Ok(s_now);
+        }
+        // The last trial could not be evaluated: go back to the best point below the minimum.
+        Self::move_stage(stage, &self.dir, lo - s_now, constrained);
+        if lo == 0.0 || !self.stage_residual(sys, stage, t_stage, geometry) {
+            return Ok(0.0);
+        }
+        Ok(lo)
+    }
+
     /// One TR-BDF2 step of size h from `state`. Ok(Some(h_next)) if accepted (state advanced),
     /// Ok(None) if rejected (state.h_next reduced).
     fn step_impl<S: MechanicalSystem>(
@@ -910,6 +1204,24 @@ impl TrBdf2 {
         sys: &mut S,
         state: &mut IntegratorState,
         h: f64,
+    ) -> Result<Option<f64>, IntegrationError> {
+        let mut s2 = std::mem::replace(&mut self.s2, Stage::new(0));
+        let mut s3 = std::mem::replace(&mut self.s3, Stage::new(0));
+        let result = self.step_stages(sys, state, h, &mut s2, &mut s3);
+        sys.release_friction_lag();
+        self.s2 = s2;
+        self.s3 = s3;
+        result
+    }
+
+    /// [`TrBdf2::step_impl`] with the two implicit stages' storage.
+    fn step_stages<S: MechanicalSystem>(
+        &mut self,
+        sys: &mut S,
+        state: &mut IntegratorState,
+        h: f64,
+        s2: &mut Stage,
+        s3: &mut Stage,
     ) -> Result<Option<f64>, IntegrationError> {
         let n = self.n;
         let t = state.t;
@@ -935,10 +1247,10 @@ impl TrBdf2 {
             wb: (0..n).map(|i| xn.w[i] + self.s1.alpha[i] * hd).collect(),
             psib: (0..n).map(|i| xn.w[i] * hd).collect(),
         };
-        self.s2.a.clone_from(&self.s1.a);
-        self.s2.alpha.clone_from(&self.s1.alpha);
-        self.s2.lambda.clone_from(&self.s1.lambda);
-        let ok2 = self.solve_stage(sys, 2, t + GAMMA * h, hd, &base2, &xn.r, &xn)?;
+        s2.a.clone_from(&self.s1.a);
+        s2.alpha.clone_from(&self.s1.alpha);
+        s2.lambda.clone_from(&self.s1.lambda);
+        let ok2 = self.solve(sys, s2, t + GAMMA * h, (hd, &base2, &xn.r), &xn)?;
         if !ok2 {
             if crate::debug_enabled() {
                 eprintln!("t {t:.6e} h {h:.3e}: stage 2 Newton failed");
@@ -952,23 +1264,21 @@ impl TrBdf2 {
         let hw = h * W;
         let base3 = StageBase {
             vb: (0..n)
-                .map(|i| xn.v[i] + (self.s1.a[i] + self.s2.a[i]) * hw)
+                .map(|i| xn.v[i] + (self.s1.a[i] + s2.a[i]) * hw)
                 .collect(),
-            xb: (0..n)
-                .map(|i| xn.x[i] + (xn.v[i] + self.s2.v[i]) * hw)
-                .collect(),
+            xb: (0..n).map(|i| xn.x[i] + (xn.v[i] + s2.v[i]) * hw).collect(),
             wb: (0..n)
-                .map(|i| xn.w[i] + (self.s1.alpha[i] + self.s2.alpha[i]) * hw)
+                .map(|i| xn.w[i] + (self.s1.alpha[i] + s2.alpha[i]) * hw)
                 .collect(),
-            psib: (0..n).map(|i| (xn.w[i] + self.s2.psidot[i]) * hw).collect(),
+            psib: (0..n).map(|i| (xn.w[i] + s2.psidot[i]) * hw).collect(),
         };
-        self.s3.lambda.clone_from(&self.s2.lambda);
+        s3.lambda.clone_from(&s2.lambda);
         // Predictor: extrapolate the accelerations linearly in time.
         for i in 0..n {
-            self.s3.a[i] = self.s1.a[i] + (self.s2.a[i] - self.s1.a[i]) / GAMMA;
-            self.s3.alpha[i] = self.s1.alpha[i] + (self.s2.alpha[i] - self.s1.alpha[i]) / GAMMA;
+            s3.a[i] = self.s1.a[i] + (s2.a[i] - self.s1.a[i]) / GAMMA;
+            s3.alpha[i] = self.s1.alpha[i] + (s2.alpha[i] - self.s1.alpha[i]) / GAMMA;
         }
-        let ok3 = self.solve_stage(sys, 3, t + h, hd, &base3, &xn.r, &xn)?;
+        let ok3 = self.solve(sys, s3, t + h, (hd, &base3, &xn.r), &xn)?;
         if !ok3 {
             if crate::debug_enabled() {
                 eprintln!("t {t:.6e} h {h:.3e}: stage 3 Newton failed");
@@ -982,8 +1292,8 @@ impl TrBdf2 {
         // (M − hd·C − (hd)²K)·z_u = M·e_u + hd·K·e_q, z_q = e_q + hd·z_u.
         let mut eq = vec![0.0; 6 * n];
         for i in 0..n {
-            let ex = (xn.v[i] * E1 + self.s2.v[i] * E2 + self.s3.v[i] * E3) * h;
-            let ep = (xn.w[i] * E1 + self.s2.psidot[i] * E2 + self.s3.psidot[i] * E3) * h;
+            let ex = (xn.v[i] * E1 + s2.v[i] * E2 + s3.v[i] * E3) * h;
+            let ep = (xn.w[i] * E1 + s2.psidot[i] * E2 + s3.psidot[i] * E3) * h;
             for a in 0..3 {
                 eq[6 * i + a] = ex[a];
                 eq[6 * i + 3 + a] = ep[a];
@@ -992,8 +1302,8 @@ impl TrBdf2 {
         let mut keq = vec![0.0; 6 * n];
         self.cache.k.mul_vec(&eq, &mut keq);
         for i in 0..n {
-            let ev = (self.s1.a[i] * E1 + self.s2.a[i] * E2 + self.s3.a[i] * E3) * h;
-            let ew = (self.s1.alpha[i] * E1 + self.s2.alpha[i] * E2 + self.s3.alpha[i] * E3) * h;
+            let ev = (self.s1.a[i] * E1 + s2.a[i] * E2 + s3.a[i] * E3) * h;
+            let ew = (self.s1.alpha[i] * E1 + s2.alpha[i] * E2 + s3.alpha[i] * E3) * h;
             let js = spatial_inertia(&self.trial.r[i], &sys.inertia(i));
             let mev = ev * sys.mass(i);
             let mew = js * ew;
@@ -1015,9 +1325,19 @@ impl TrBdf2 {
             );
             let zx = Vector3::new(eq[6 * i], eq[6 * i + 1], eq[6 * i + 2]) + zv * hd;
             let zp = Vector3::new(eq[6 * i + 3], eq[6 * i + 4], eq[6 * i + 5]) + zw * hd;
-            let v_ref = xn.v[i].norm().max(self.s3.v[i].norm());
-            let w_ref = xn.w[i].norm().max(self.s3.w[i].norm());
+            let v_ref = xn.v[i].norm().max(s3.v[i].norm());
+            let w_ref = xn.w[i].norm().max(s3.w[i].norm());
             acc += sc.node_sq(&zx, &zp, &zv, &zw, v_ref, w_ref);
+            if crate::debug_enabled() && std::env::var_os("WIRE_DEBUG_ERR").is_some() {
+                let z = Vector3::zeros();
+                eprintln!(
+                    "    node {i}: x {:.2e} psi {:.2e} v {:.2e} w {:.2e}",
+                    sc.node_sq(&zx, &z, &z, &z, v_ref, w_ref).sqrt(),
+                    sc.node_sq(&z, &zp, &z, &z, v_ref, w_ref).sqrt(),
+                    sc.node_sq(&z, &z, &zv, &z, v_ref, w_ref).sqrt(),
+                    sc.node_sq(&z, &z, &z, &zw, v_ref, w_ref).sqrt()
+                );
+            }
         }
         let err = (acc / (12.0 * n as f64)).sqrt();
         if !err.is_finite() {
@@ -1039,14 +1359,14 @@ impl TrBdf2 {
         }
         // Accept: y_{n+1} = Y₃ (stiffly accurate).
         for i in 0..n {
-            state.nodes.x[i] = self.s3.x[i];
-            state.nodes.r[i] = orthonormalize(&(exp_so3(&self.s3.psi[i]) * xn.r[i]));
-            state.nodes.v[i] = self.s3.v[i];
-            state.nodes.w[i] = self.s3.w[i];
+            state.nodes.x[i] = s3.x[i];
+            state.nodes.r[i] = orthonormalize(&(exp_so3(&s3.psi[i]) * xn.r[i]));
+            state.nodes.v[i] = s3.v[i];
+            state.nodes.w[i] = s3.w[i];
         }
-        state.quadrature += h * (W * p1 + W * self.s2.power + D * self.s3.power);
+        state.quadrature += h * (W * p1 + W * s2.power + D * s3.power);
         if sys.chain_lengths().is_some() {
-            state.lambda.clone_from(&self.s3.lambda);
+            state.lambda.clone_from(&s3.lambda);
         }
         state.t = t + h;
         sys.accept_step(state.t, &state.nodes);

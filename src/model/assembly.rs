@@ -8,7 +8,7 @@
 //! two nodes of one element, so K and C are block-tridiagonal with 6×6 blocks.
 
 use super::beam::{element_loads, ElementProps};
-use super::contact::ContactLaw;
+use super::contact::{ContactLaw, LaggedNormal};
 use super::layout::lay_along;
 use super::{MotionSource, ProfileMotion, ProximalMotion};
 use crate::geometry::{Centerline, ProjectionHint};
@@ -34,8 +34,10 @@ pub type ProximalState = (
 enum ContactSite {
     /// At node i.
     Node(usize),
-    /// At the midpoint of element e (between nodes e and e + 1).
-    Midpoint(usize),
+    /// Inside element e (between nodes e and e + 1), at ξ ∈ (0, 1) of the cubic Hermite
+    /// interpolation of the centerline ([`Hermite`]): the midpoint ξ = ½ of the thesis'
+    /// nodes-and-midpoints rule, or a Gauss point of the line contact.
+    Interior(usize, Hermite),
 }
 
 #[derive(Debug, Clone)]
@@ -150,6 +152,14 @@ pub struct WireModel {
     /// Per contact site, from the last f64 load evaluation: (v_t, e₁) of a point in contact with
     /// friction, for [`ContactLaw::slip_step_limit`]; None when not in contact or frictionless.
     slips: Vec<Option<(Vector3<f64>, Vector3<f64>)>>,
+    /// Per contact site, the normal force and frame from the last f64 load evaluation (None: not
+    /// in contact), for [`MechanicalSystem::lag_friction`].
+    normals: Vec<Option<LaggedNormal>>,
+    /// Per contact site, the lagged normal force and frame the friction uses while `lag_active`.
+    lag: Vec<Option<LaggedNormal>>,
+    /// The friction uses `lag` (an implicit stage is being solved) instead of the current normal
+    /// force.
+    lag_active: bool,
     /// Per contact site, the broad-phase anchor (None: search next time). Unused when off.
     anchors: Vec<Option<BroadPhaseAnchor>>,
     broad_phase: bool,
@@ -343,60 +353,207 @@ fn add_pair(m: &mut BlockTridiagonal<6>, p: usize, jac: &nalgebra::SMatrix<f64, 
     m.add_block(q - 1, q - 1, &blk(6, 6));
 }
 
-/// Midpoint of an element from the cubic Hermite interpolation: (x_p + x_q)/2 + l₀/8·(e_x^p − e_x^q).
-#[inline]
-fn midpoint<T: RealField + Copy>(
-    l0: f64,
-    xp: &Vector3<T>,
-    rp: &Matrix3<T>,
-    xq: &Vector3<T>,
-    rq: &Matrix3<T>,
-) -> Vector3<T> {
-    let exp: Vector3<T> = rp.column(0).into();
-    let exq: Vector3<T> = rq.column(0).into();
-    (xp + xq) * c::<T>(0.5) + (exp - exq) * c::<T>(l0 / 8.0)
+/// The cubic Hermite interpolation of an element's centerline at ξ ∈ [0, 1] from its end nodes
+/// (positions x_p, x_q and tangents l₀·e_x^p, l₀·e_x^q, e_x the first material director):
+/// x(ξ) = H₁x_p + H₂l₀e_x^p + H₃x_q + H₄l₀e_x^q with H₁ = 2ξ³ − 3ξ² + 1, H₂ = ξ³ − 2ξ² + ξ,
+/// H₃ = 3ξ² − 2ξ³, H₄ = ξ³ − ξ², and the angular velocity interpolated linearly,
+/// ω(ξ) = (1 − ξ)ω_p + ξω_q. At ξ = ½: x = (x_p + x_q)/2 + l₀/8·(e_x^p − e_x^q), the thesis' midpoint.
+/// Velocities and virtual displacements follow from the same map, so the nodal loads of a point
+/// load are the virtual-work-consistent ones ([`Hermite::distribute`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Hermite {
+    /// H₁, H₃: weights of x_p, x_q.
+    h1: f64,
+    h3: f64,
+    /// l₀·H₂, l₀·H₄ [m]: weights of e_x^p, e_x^q.
+    g2: f64,
+    g4: f64,
+    /// ξ.
+    xi: f64,
 }
 
-/// Velocity and angular velocity of the midpoint, consistent with [`midpoint`].
+impl Hermite {
+    fn at(l0: f64, xi: f64) -> Self {
+        let (x2, x3) = (xi * xi, xi * xi * xi);
+        Hermite {
+            h1: 2.0 * x3 - 3.0 * x2 + 1.0,
+            h3: 3.0 * x2 - 2.0 * x3,
+            g2: l0 * (x3 - 2.0 * x2 + xi),
+            g4: l0 * (x3 - x2),
+            xi,
+        }
+    }
+
+    /// x(ξ).
+    #[inline]
+    fn point<T: RealField + Copy>(
+        &self,
+        xp: &Vector3<T>,
+        rp: &Matrix3<T>,
+        xq: &Vector3<T>,
+        rq: &Matrix3<T>,
+    ) -> Vector3<T> {
+        let exp: Vector3<T> = rp.column(0).into();
+        let exq: Vector3<T> = rq.column(0).into();
+        xp * c::<T>(self.h1) + xq * c::<T>(self.h3) + exp * c::<T>(self.g2) + exq * c::<T>(self.g4)
+    }
+
+    /// Velocity and angular velocity at ξ, consistent with [`Hermite::point`].
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn rates<T: RealField + Copy>(
+        &self,
+        rp: &Matrix3<T>,
+        rq: &Matrix3<T>,
+        vp: &Vector3<T>,
+        wp: &Vector3<T>,
+        vq: &Vector3<T>,
+        wq: &Vector3<T>,
+    ) -> (Vector3<T>, Vector3<T>) {
+        let exp: Vector3<T> = rp.column(0).into();
+        let exq: Vector3<T> = rq.column(0).into();
+        (
+            vp * c::<T>(self.h1)
+                + vq * c::<T>(self.h3)
+                + wp.cross(&exp) * c::<T>(self.g2)
+                + wq.cross(&exq) * c::<T>(self.g4),
+            wp * c::<T>(1.0 - self.xi) + wq * c::<T>(self.xi),
+        )
+    }
+
+    /// Virtual-work-consistent nodal loads (f_p, τ_p, f_q, τ_q) of a load (F, M) at ξ.
+    #[inline]
+    fn distribute<T: RealField + Copy>(
+        &self,
+        rp: &Matrix3<T>,
+        rq: &Matrix3<T>,
+        force: &Vector3<T>,
+        moment: &Vector3<T>,
+    ) -> [Vector3<T>; 4] {
+        let exp: Vector3<T> = rp.column(0).into();
+        let exq: Vector3<T> = rq.column(0).into();
+        [
+            force * c::<T>(self.h1),
+            moment * c::<T>(1.0 - self.xi) + exp.cross(force) * c::<T>(self.g2),
+            force * c::<T>(self.h3),
+            moment * c::<T>(self.xi) + exq.cross(force) * c::<T>(self.g4),
+        ]
+    }
+}
+
+/// Gauss–Legendre points and weights on [0, 1], for `n` = 1..=6.
+fn gauss_legendre_unit(n: usize) -> Vec<(f64, f64)> {
+    let (x, w): (&[f64], &[f64]) = match n {
+        1 => (&[0.0], &[2.0]),
+        2 => (
+            &[-0.577_350_269_189_625_8, 0.577_350_269_189_625_8],
+            &[1.0, 1.0],
+        ),
+        3 => (
+            &[-0.774_596_669_241_483_4, 0.0, 0.774_596_669_241_483_4],
+            &[5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0],
+        ),
+        4 => (
+            &[
+                -0.861_136_311_594_052_6,
+                -0.339_981_043_584_856_3,
+                0.339_981_043_584_856_3,
+                0.861_136_311_594_052_6,
+            ],
+            &[
+                0.347_854_845_137_453_9,
+                0.652_145_154_862_546_1,
+                0.652_145_154_862_546_1,
+                0.347_854_845_137_453_9,
+            ],
+        ),
+        5 => (
+            &[
+                -0.906_179_845_938_664,
+                -0.538_469_310_105_683,
+                0.0,
+                0.538_469_310_105_683,
+                0.906_179_845_938_664,
+            ],
+            &[
+                0.236_926_885_056_189_1,
+                0.478_628_670_499_366_5,
+                0.568_888_888_888_888_9,
+                0.478_628_670_499_366_5,
+                0.236_926_885_056_189_1,
+            ],
+        ),
+        _ => (
+            &[
+                -0.932_469_514_203_152,
+                -0.661_209_386_466_264_5,
+                -0.238_619_186_083_196_9,
+                0.238_619_186_083_196_9,
+                0.661_209_386_466_264_5,
+                0.932_469_514_203_152,
+            ],
+            &[
+                0.171_324_492_379_170_3,
+                0.360_761_573_048_138_6,
+                0.467_913_934_572_691,
+                0.467_913_934_572_691,
+                0.360_761_573_048_138_6,
+                0.171_324_492_379_170_3,
+            ],
+        ),
+    };
+    x.iter()
+        .zip(w)
+        .map(|(&xi, &wi)| (0.5 * (xi + 1.0), 0.5 * wi))
+        .collect()
+}
+
+/// Position, velocity and angular velocity of a contact site's centerline point.
 #[inline]
+fn site_kinematics(
+    site: ContactSite,
+    all: &NodeStates,
+) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+    match site {
+        ContactSite::Node(i) => (all.x[i], all.v[i], all.w[i]),
+        ContactSite::Interior(e, h) => {
+            let (p, q) = (e, e + 1);
+            let x = h.point(&all.x[p], &all.r[p], &all.x[q], &all.r[q]);
+            let (v, w) = h.rates(
+                &all.r[p], &all.r[q], &all.v[p], &all.w[p], &all.v[q], &all.w[q],
+            );
+            (x, v, w)
+        }
+    }
+}
+
+/// The contact load (F, M) at a point on dual numbers: the wall's load when `proj` says it is in
+/// reach (without friction when `lagged`), plus the lagged friction when `lag` is given; None when
+/// neither applies.
 #[allow(clippy::too_many_arguments)]
-fn midpoint_rates<T: RealField + Copy>(
-    l0: f64,
-    rp: &Matrix3<T>,
-    rq: &Matrix3<T>,
-    vp: &Vector3<T>,
-    wp: &Vector3<T>,
-    vq: &Vector3<T>,
-    wq: &Vector3<T>,
-) -> (Vector3<T>, Vector3<T>) {
-    let exp: Vector3<T> = rp.column(0).into();
-    let exq: Vector3<T> = rq.column(0).into();
-    let h: T = c(0.5);
-    (
-        (vp + vq) * h + (wp.cross(&exp) - wq.cross(&exq)) * c::<T>(l0 / 8.0),
-        (wp + wq) * h,
-    )
-}
-
-/// Virtual-work-consistent nodal loads of a midpoint load (F, M).
-#[inline]
-fn distribute_midpoint<T: RealField + Copy>(
-    l0: f64,
-    rp: &Matrix3<T>,
-    rq: &Matrix3<T>,
-    force: &Vector3<T>,
-    moment: &Vector3<T>,
-) -> [Vector3<T>; 4] {
-    let exp: Vector3<T> = rp.column(0).into();
-    let exq: Vector3<T> = rq.column(0).into();
-    let h: T = c(0.5);
-    let k: T = c(l0 / 8.0);
-    [
-        force * h,
-        moment * h + exp.cross(force) * k,
-        force * h,
-        moment * h - exq.cross(force) * k,
-    ]
+fn site_load<const N: usize>(
+    law: &ContactLaw,
+    proj: &Option<crate::geometry::Projection>,
+    lag: Option<&LaggedNormal>,
+    x: &Vector3<DualSVec64<N>>,
+    v: &Vector3<DualSVec64<N>>,
+    w: &Vector3<DualSVec64<N>>,
+    x_value: &Vector3<f64>,
+    weight: f64,
+    lagged: bool,
+) -> Option<(Vector3<DualSVec64<N>>, Vector3<DualSVec64<N>>)> {
+    let wall = proj
+        .as_ref()
+        .and_then(|pr| law.load(x, v, w, x_value, pr, weight, lagged))
+        .map(|cl| (cl.force, cl.moment));
+    let friction = lag.map(|l| {
+        let fr = law.lagged_friction(v, w, l);
+        (fr.force, fr.moment)
+    });
+    match (wall, friction) {
+        (Some(a), Some(b)) => Some((a.0 + b.0, a.1 + b.1)),
+        (a, b) => a.or(b),
+    }
 }
 
 impl WireModel {
@@ -478,7 +635,19 @@ impl WireModel {
                         sites.push((ContactSite::Node(i), (left + right) / 6.0));
                     }
                     for (e, &l0) in w.element_lengths.iter().enumerate() {
-                        sites.push((ContactSite::Midpoint(e), 2.0 * l0 / 3.0));
+                        sites.push((
+                            ContactSite::Interior(e, Hermite::at(l0, 0.5)),
+                            2.0 * l0 / 3.0,
+                        ));
+                    }
+                }
+                ContactPoints::Line { points_per_element } => {
+                    // Gauss–Legendre along each element on the interpolated centerline.
+                    let rule = gauss_legendre_unit(points_per_element);
+                    for (e, &l0) in w.element_lengths.iter().enumerate() {
+                        for &(xi, wi) in &rule {
+                            sites.push((ContactSite::Interior(e, Hermite::at(l0, xi)), wi * l0));
+                        }
                     }
                 }
             }
@@ -509,6 +678,9 @@ impl WireModel {
             tube,
             hints: vec![None; n_sites],
             slips: vec![None; n_sites],
+            normals: vec![None; n_sites],
+            lag: vec![None; n_sites],
+            lag_active: false,
             anchors: vec![None; n_sites],
             broad_phase: scene.fidelity.broad_phase,
             plane: scene.fidelity.planar,
@@ -644,72 +816,65 @@ impl WireModel {
         let mut summary = ContactSummary::default();
         if let Some(tube) = &self.tube {
             for (k, &(site, weight)) in tube.sites.iter().enumerate() {
-                let (xo, vo, wo) = match site {
-                    ContactSite::Node(i) => (self.all.x[i], self.all.v[i], self.all.w[i]),
-                    ContactSite::Midpoint(e) => {
-                        let (p, q) = (e, e + 1);
-                        let l0 = self.elements[e].l0;
-                        let xm = midpoint(
-                            l0,
-                            &self.all.x[p],
-                            &self.all.r[p],
-                            &self.all.x[q],
-                            &self.all.r[q],
-                        );
-                        let (vm, wm) = midpoint_rates(
-                            l0,
-                            &self.all.r[p],
-                            &self.all.r[q],
-                            &self.all.v[p],
-                            &self.all.w[p],
-                            &self.all.v[q],
-                            &self.all.w[q],
-                        );
-                        (xm, vm, wm)
-                    }
-                };
+                let (xo, vo, wo) = site_kinematics(site, &self.all);
                 self.slips[k] = None;
-                if self.certainly_free(k, &xo, tube.law.a) {
-                    continue;
+                self.normals[k] = None;
+                let mut load = (Vector3::zeros(), Vector3::zeros());
+                if let (true, Some(lag)) = (self.lag_active, self.lag[k]) {
+                    // Friction with the lagged normal force acts whether or not the point is in
+                    // contact now (the stage's outer iteration updates the lag).
+                    let fr = tube.law.lagged_friction(&vo, &wo, &lag);
+                    summary.friction_power += fr.power;
+                    let p_contact = xo + lag.e1 * tube.law.r_o;
+                    summary.tube_force -= fr.force;
+                    summary.tube_moment -= (p_contact - self.platform_origin).cross(&fr.force);
+                    load = (fr.force, fr.moment);
                 }
-                let Some(proj) = tube.centerline.project(&xo, self.hints[k]) else {
-                    self.hints[k] = None;
-                    self.anchors[k] = None;
-                    continue;
-                };
-                self.hints[k] = Some(proj.hint);
-                self.anchors[k] = Some(BroadPhaseAnchor {
-                    position: xo,
-                    distance: proj.distance,
-                });
-                let Some(cl) = tube.law.load(&xo, &vo, &wo, &xo, &proj, weight) else {
-                    continue;
-                };
-                if cl.f_n < 0.0 {
-                    summary.count += 1;
-                    if tube.law.mu > 0.0 {
-                        self.slips[k] = Some((cl.slip, cl.e1));
+                if !self.certainly_free(k, &xo, tube.law.a) {
+                    match tube.centerline.project(&xo, self.hints[k]) {
+                        None => {
+                            self.hints[k] = None;
+                            self.anchors[k] = None;
+                        }
+                        Some(proj) => {
+                            self.hints[k] = Some(proj.hint);
+                            self.anchors[k] = Some(BroadPhaseAnchor {
+                                position: xo,
+                                distance: proj.distance,
+                            });
+                            let lagged = self.lag_active;
+                            if let Some(cl) =
+                                tube.law.load(&xo, &vo, &wo, &xo, &proj, weight, lagged)
+                            {
+                                if cl.f_n < 0.0 {
+                                    summary.count += 1;
+                                    self.normals[k] = Some(LaggedNormal {
+                                        f_n: cl.f_n,
+                                        e1: cl.e1,
+                                    });
+                                    if tube.law.mu > 0.0 && !lagged {
+                                        self.slips[k] = Some((cl.slip, cl.e1));
+                                    }
+                                }
+                                summary.friction_power += cl.friction_power;
+                                let p_contact = xo + cl.e1 * tube.law.r_o;
+                                summary.tube_force -= cl.force;
+                                summary.tube_moment -=
+                                    (p_contact - self.platform_origin).cross(&cl.force);
+                                load.0 += cl.force;
+                                load.1 += cl.moment;
+                            }
+                        }
                     }
                 }
-                let fmag = cl.force.norm();
-                summary.max_force = summary.max_force.max(fmag);
-                summary.friction_power += cl.friction_power;
-                let p_contact = xo + cl.e1 * tube.law.r_o;
-                summary.tube_force -= cl.force;
-                summary.tube_moment -= (p_contact - self.platform_origin).cross(&cl.force);
+                summary.max_force = summary.max_force.max(load.0.norm());
                 match site {
                     ContactSite::Node(i) => {
-                        self.load_f[i] += cl.force;
-                        self.load_m[i] += cl.moment;
+                        self.load_f[i] += load.0;
+                        self.load_m[i] += load.1;
                     }
-                    ContactSite::Midpoint(e) => {
-                        let d = distribute_midpoint(
-                            self.elements[e].l0,
-                            &self.all.r[e],
-                            &self.all.r[e + 1],
-                            &cl.force,
-                            &cl.moment,
-                        );
+                    ContactSite::Interior(e, h) => {
+                        let d = h.distribute(&self.all.r[e], &self.all.r[e + 1], &load.0, &load.1);
                         self.load_f[e] += d[0];
                         self.load_m[e] += d[1];
                         self.load_f[e + 1] += d[2];
@@ -850,16 +1015,7 @@ impl WireModel {
         if let Some(tube) = &self.tube {
             let law = tube.law;
             for &(site, weight) in &tube.sites {
-                let xo = match site {
-                    ContactSite::Node(i) => all.x[i],
-                    ContactSite::Midpoint(el) => midpoint(
-                        self.elements[el].l0,
-                        &all.x[el],
-                        &all.r[el],
-                        &all.x[el + 1],
-                        &all.r[el + 1],
-                    ),
-                };
+                let (xo, _, _) = site_kinematics(site, all);
                 let Some(proj) = tube.centerline.project(&xo, None) else {
                     continue;
                 };
@@ -936,32 +1092,36 @@ impl WireModel {
         }
         // Contact.
         if let Some(tube) = &self.tube {
+            let lagged = self.lag_active;
             for (idx, &(site, weight)) in tube.sites.iter().enumerate() {
+                let lag = if lagged { self.lag[idx] } else { None };
                 match site {
                     ContactSite::Node(i) => {
+                        if i == 0 {
+                            continue;
+                        }
                         let xo = all.x[i];
+                        // A node's own contact load depends on its position and rates, not on
+                        // its orientation: node 0's rotation seeds stay unused; node 1's seeds
+                        // carry the rates.
+                        let v = basis.seed::<N>(&all.v[i], 0, 1);
+                        let w = basis.seed::<N>(&all.w[i], 3, 1);
+                        if let Some(lag) = &lag {
+                            let fr = tube.law.lagged_friction(&v, &w, lag);
+                            let jc = basis.node_block(&[fr.force, fr.moment], 1);
+                            cm.add_block(i - 1, i - 1, &jc);
+                        }
                         if self.certainly_free(idx, &xo, tube.law.a) {
                             continue;
                         }
                         let Some(proj) = tube.centerline.project(&xo, self.hints[idx]) else {
                             continue;
                         };
-                        if proj.distance < tube.law.a || i == 0 {
+                        if proj.distance < tube.law.a {
                             continue;
                         }
-                        // A node's own contact load depends on its position and rates, not on
-                        // its orientation: node 0's rotation seeds stay unused; node 1's seeds
-                        // carry the rates.
                         let x = basis.seed::<N>(&xo, 0, 0);
-                        let v = basis.seed::<N>(&all.v[i], 0, 1);
-                        let w = basis.seed::<N>(&all.w[i], 3, 1);
-                        if let Some(cl) = tube.law.load(&x, &v, &w, &xo, &proj, weight) {
-                            if crate::debug_enabled() {
-                                let g = grad(&cl.force[0]);
-                                if !g.iter().all(|z| z.is_finite()) {
-                                    eprintln!("node {i}: non-finite contact tangent; x_n {} v {:?} w {:?} grad {:?}", proj.distance, all.v[i], all.w[i], g);
-                                }
-                            }
+                        if let Some(cl) = tube.law.load(&x, &v, &w, &xo, &proj, weight, lagged) {
                             let loads = [cl.force, cl.moment];
                             let jk = basis.node_block(&loads, 0);
                             let jc = basis.node_block(&loads, 1);
@@ -969,17 +1129,17 @@ impl WireModel {
                             cm.add_block(i - 1, i - 1, &jc);
                         }
                     }
-                    ContactSite::Midpoint(e) => {
+                    ContactSite::Interior(e, h) => {
                         let (p, q) = (e, e + 1);
-                        let l0 = self.elements[e].l0;
-                        let xm0 = midpoint(l0, &all.x[p], &all.r[p], &all.x[q], &all.r[q]);
-                        if self.certainly_free(idx, &xm0, tube.law.a) {
-                            continue;
-                        }
-                        let Some(proj) = tube.centerline.project(&xm0, self.hints[idx]) else {
-                            continue;
+                        let xm0 = h.point(&all.x[p], &all.r[p], &all.x[q], &all.r[q]);
+                        let proj = if self.certainly_free(idx, &xm0, tube.law.a) {
+                            None
+                        } else {
+                            tube.centerline
+                                .project(&xm0, self.hints[idx])
+                                .filter(|pr| pr.distance >= tube.law.a)
                         };
-                        if proj.distance < tube.law.a {
+                        if proj.is_none() && lag.is_none() {
                             continue;
                         }
                         // Pass 1: positions and rotations seeded, rates constant.
@@ -988,9 +1148,7 @@ impl WireModel {
                             let rp = basis.seed_rot::<N>(&all.r[p], 0);
                             let xq = basis.seed::<N>(&all.x[q], 0, 1);
                             let rq = basis.seed_rot::<N>(&all.r[q], 1);
-                            let xm = midpoint(l0, &xp, &rp, &xq, &rq);
-                            let (vm, wm) = midpoint_rates(
-                                l0,
+                            let (vm, wm) = h.rates(
                                 &rp,
                                 &rq,
                                 &lift_vec::<N>(&all.v[p]),
@@ -998,8 +1156,20 @@ impl WireModel {
                                 &lift_vec::<N>(&all.v[q]),
                                 &lift_vec::<N>(&all.w[q]),
                             );
-                            if let Some(cl) = tube.law.load(&xm, &vm, &wm, &xm0, &proj, weight) {
-                                let d = distribute_midpoint(l0, &rp, &rq, &cl.force, &cl.moment);
+                            let xm = h.point(&xp, &rp, &xq, &rq);
+                            let load = site_load(
+                                &tube.law,
+                                &proj,
+                                lag.as_ref(),
+                                &xm,
+                                &vm,
+                                &wm,
+                                &xm0,
+                                weight,
+                                lagged,
+                            );
+                            if let Some((f, m)) = load {
+                                let d = h.distribute(&rp, &rq, &f, &m);
                                 add_pair(k, p, &basis.jacobian(&d));
                             }
                         }
@@ -1007,15 +1177,13 @@ impl WireModel {
                         {
                             let rp = all.r[p].map(DualSVec64::<N>::from_re);
                             let rq = all.r[q].map(DualSVec64::<N>::from_re);
-                            let xm = midpoint(
-                                l0,
+                            let xm = h.point(
                                 &lift_vec::<N>(&all.x[p]),
                                 &rp,
                                 &lift_vec::<N>(&all.x[q]),
                                 &rq,
                             );
-                            let (vm, wm) = midpoint_rates(
-                                l0,
+                            let (vm, wm) = h.rates(
                                 &rp,
                                 &rq,
                                 &basis.seed::<N>(&all.v[p], 0, 0),
@@ -1023,8 +1191,19 @@ impl WireModel {
                                 &basis.seed::<N>(&all.v[q], 0, 1),
                                 &basis.seed::<N>(&all.w[q], 3, 1),
                             );
-                            if let Some(cl) = tube.law.load(&xm, &vm, &wm, &xm0, &proj, weight) {
-                                let d = distribute_midpoint(l0, &rp, &rq, &cl.force, &cl.moment);
+                            let load = site_load(
+                                &tube.law,
+                                &proj,
+                                lag.as_ref(),
+                                &xm,
+                                &vm,
+                                &wm,
+                                &xm0,
+                                weight,
+                                lagged,
+                            );
+                            if let Some((f, m)) = load {
+                                let d = h.distribute(&rp, &rq, &f, &m);
                                 add_pair(cm, p, &basis.jacobian(&d));
                             }
                         }
@@ -1067,17 +1246,9 @@ impl MechanicalSystem for WireModel {
             // The midpoint's rates are linear in its nodes' (at the last evaluated directors).
             let (d_v, d_w) = match site {
                 ContactSite::Node(i) => node(i),
-                ContactSite::Midpoint(e) => {
+                ContactSite::Interior(e, h) => {
                     let (p, q) = (node(e), node(e + 1));
-                    midpoint_rates(
-                        self.elements[e].l0,
-                        &self.all.r[e],
-                        &self.all.r[e + 1],
-                        &p.0,
-                        &p.1,
-                        &q.0,
-                        &q.1,
-                    )
+                    h.rates(&self.all.r[e], &self.all.r[e + 1], &p.0, &p.1, &q.0, &q.1)
                 }
             };
             let d = d_v + d_w.cross(&e1) * tube.law.r_o;
@@ -1085,6 +1256,35 @@ impl MechanicalSystem for WireModel {
             alpha = alpha.min(tube.law.slip_step_limit(&slip, &d_t));
         }
         alpha
+    }
+    fn lag_friction(&mut self) -> f64 {
+        let mu = self.tube.as_ref().map_or(0.0, |t| t.law.mu);
+        if mu == 0.0 {
+            return 0.0;
+        }
+        let first = !self.lag_active;
+        let (mut change, mut scale): (f64, f64) = (0.0, 0.0);
+        for (lag, now) in self.lag.iter_mut().zip(&self.normals) {
+            let d = match (&*lag, now) {
+                (None, None) => 0.0,
+                (Some(a), None) | (None, Some(a)) => a.f_n.abs(),
+                (Some(a), Some(b)) => (a.f_n - b.f_n).abs() + b.f_n.abs() * (a.e1 - b.e1).norm(),
+            };
+            change = change.max(d);
+            scale = scale.max(now.map_or(0.0, |b| b.f_n.abs()));
+            *lag = *now;
+        }
+        self.lag_active = true;
+        if first {
+            f64::INFINITY
+        } else if change == 0.0 {
+            0.0
+        } else {
+            change / scale.max(f64::MIN_POSITIVE)
+        }
+    }
+    fn release_friction_lag(&mut self) {
+        self.lag_active = false;
     }
     fn mass(&self, i: usize) -> f64 {
         self.node_mass[i + 1]
@@ -1147,5 +1347,54 @@ impl MechanicalSystem for WireModel {
     fn base_motion(&self, t: f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
         let (x0, _, v0, _, a0, _) = self.proximal_state(t);
         (x0, v0, a0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The nodal loads of a point load are the transpose of the point's rate map (virtual work:
+    /// F·v(ξ) + M·ω(ξ) = Σ f_i·v_i + τ_i·ω_i for any rates), and ξ = ½ is the thesis' midpoint.
+    #[test]
+    fn hermite_point_loads_do_the_work_of_the_nodal_loads() {
+        let l0 = 0.047;
+        let rp = exp_so3(&Vector3::new(0.1, -0.2, 0.3));
+        let rq = exp_so3(&Vector3::new(-0.2, 0.1, 0.25));
+        let (vp, wp) = (Vector3::new(0.1, 0.2, -0.3), Vector3::new(3.0, -1.0, 2.0));
+        let (vq, wq) = (Vector3::new(-0.2, 0.1, 0.4), Vector3::new(-1.0, 4.0, 0.5));
+        let (f, m) = (
+            Vector3::new(1.0, -2.0, 0.5),
+            Vector3::new(0.01, 0.02, -0.03),
+        );
+        for (xi, _) in gauss_legendre_unit(5).into_iter().chain([(0.5, 0.0)]) {
+            let h = Hermite::at(l0, xi);
+            let (v, w) = h.rates(&rp, &rq, &vp, &wp, &vq, &wq);
+            let d = h.distribute(&rp, &rq, &f, &m);
+            let work_point = f.dot(&v) + m.dot(&w);
+            let work_nodes = d[0].dot(&vp) + d[1].dot(&wp) + d[2].dot(&vq) + d[3].dot(&wq);
+            assert!((work_point - work_nodes).abs() <= 1e-14 * work_point.abs().max(1.0));
+        }
+        let (xp, xq) = (Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.046, 0.003, 0.0));
+        let mid = Hermite::at(l0, 0.5).point(&xp, &rp, &xq, &rq);
+        let exp: Vector3<f64> = rp.column(0).into();
+        let exq: Vector3<f64> = rq.column(0).into();
+        let thesis = (xp + xq) * 0.5 + (exp - exq) * (l0 / 8.0);
+        assert!((mid - thesis).norm() <= 1e-16);
+    }
+
+    /// The Gauss rules integrate polynomials of degree 2n − 1 on [0, 1] exactly.
+    #[test]
+    fn gauss_legendre_rules_are_exact_to_degree_2n_minus_1() {
+        for n in 1..=6 {
+            let rule = gauss_legendre_unit(n);
+            for p in 0..2 * n {
+                let q: f64 = rule.iter().map(|&(x, w)| w * x.powi(p as i32)).sum();
+                assert!(
+                    (q - 1.0 / (p as f64 + 1.0)).abs() < 1e-14,
+                    "n {n}, degree {p}: {q}"
+                );
+            }
+        }
     }
 }

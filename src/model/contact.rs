@@ -65,6 +65,32 @@ pub struct ContactLoad<T: RealField + Copy> {
     pub slip: Vector3<T>,
 }
 
+/// The normal force and contact frame of a point, lagged from an earlier configuration (the start
+/// of an implicit stage, updated by the stage's outer iterations): with them held, the friction of
+/// Eq. 4.17 is a function of the contact point's velocity only, F_t = −∂ψ/∂v_t with the convex
+/// dissipation potential ψ(v_t) = (μ|F̄_n|/c_v)·ln cosh(c_v‖v_t‖) ([`ContactLaw::friction_potential`]),
+/// so that an implicit stage becomes the minimisation of an incremental potential.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LaggedNormal {
+    /// F̄_n [N] (weighted and mouth-scaled as [`ContactLoad::f_n`], ≤ 0).
+    pub f_n: f64,
+    /// ē₁, the radial direction then.
+    pub e1: Vector3<f64>,
+}
+
+/// Friction load at one point (Eqs. 4.17, 4.19) with a lagged normal force.
+#[derive(Debug, Clone, Copy)]
+pub struct FrictionLoad<T: RealField + Copy> {
+    /// Force on the wire at P_o [N].
+    pub force: Vector3<T>,
+    /// Moment about P_o [N·m]: r_o ē₁ × F_t.
+    pub moment: Vector3<T>,
+    /// Power dissipated [W] (≥ 0).
+    pub power: T,
+    /// Sliding velocity v_t in the lagged tangent plane [m/s].
+    pub slip: Vector3<T>,
+}
+
 /// tanh(x) through exp(−2|x|), which stays finite for dual numbers at large |x| (num-dual's tanh
 /// goes through cosh and overflows to NaN derivatives beyond |x| ≈ 710).
 #[inline]
@@ -93,6 +119,19 @@ fn tanh_over_speed<T: RealField + Copy>(cv: f64, u: T) -> T {
     } else {
         let v = u.sqrt();
         stable_tanh(v * c::<T>(cv)) / v
+    }
+}
+
+/// ln cosh(x) without cancellation: ln(1 + 2 sinh²(x/2)) for |x| < 20, and
+/// |x| + ln(1 + e^{−2|x|}) − ln 2 beyond (where cosh would overflow first).
+#[inline]
+fn ln_cosh(x: f64) -> f64 {
+    let a = x.abs();
+    if a < 20.0 {
+        let s = (0.5 * a).sinh();
+        (2.0 * s * s).ln_1p()
+    } else {
+        a + (-2.0 * a).exp().ln_1p() - std::f64::consts::LN_2
     }
 }
 
@@ -235,8 +274,42 @@ impl ContactLaw {
         }
     }
 
+    /// The friction of Eq. 4.17 and its moment (Eq. 4.19) at a point with velocity v_o and angular
+    /// velocity ω_o, with the normal force and frame `lag` held: v = v_o + r_o ω_o × ē₁,
+    /// v_t = v − ē₁(ē₁·v), F_t = μF̄_n·tanh(c_v‖v_t‖)/‖v_t‖·v_t (F̄_n ≤ 0, so F_t opposes v_t),
+    /// M = r_o ē₁ × F_t. It is −∂ψ/∂v_t of [`ContactLaw::friction_potential`]; its derivative in
+    /// v_t is negative semi-definite.
+    pub fn lagged_friction<T: RealField + Copy>(
+        &self,
+        v_o: &Vector3<T>,
+        omega_o: &Vector3<T>,
+        lag: &LaggedNormal,
+    ) -> FrictionLoad<T> {
+        let e1 = lag.e1.map(c::<T>);
+        let v = v_o + omega_o.cross(&e1) * c::<T>(self.r_o);
+        let v_t = v - e1 * v.dot(&e1);
+        let g = tanh_over_speed(self.c_v, v_t.norm_squared());
+        let force = v_t * (c::<T>(lag.f_n * self.mu) * g);
+        FrictionLoad {
+            force,
+            moment: e1.cross(&force) * c::<T>(self.r_o),
+            power: -force.dot(&v_t),
+            slip: v_t,
+        }
+    }
+
+    /// The friction dissipation potential ψ(v_t) = (μ|F̄_n|/c_v)·ln cosh(c_v‖v_t‖) [W] of a point
+    /// with lagged normal force F̄_n: convex, smooth at v_t = 0, and
+    /// −∂ψ/∂v_t = [`ContactLaw::lagged_friction`]'s force.
+    pub fn friction_potential(&self, slip: &Vector3<f64>, lag: &LaggedNormal) -> f64 {
+        self.mu * lag.f_n.abs() / self.c_v * ln_cosh(self.c_v * slip.norm())
+    }
+
     /// The load at a point P_o with velocity v_o and angular velocity ω_o, given the f64 projection
     /// of P_o's value onto the centerline. Returns None when the point is in the no-contact region.
+    /// With `lagged`, the load leaves out the friction (the caller adds
+    /// [`ContactLaw::lagged_friction`] with the normal force of an earlier configuration).
+    #[allow(clippy::too_many_arguments)]
     pub fn load<T: RealField + Copy>(
         &self,
         p_o: &Vector3<T>,
@@ -245,6 +318,7 @@ impl ContactLaw {
         p_o_value: &Vector3<f64>,
         proj: &Projection,
         weight: f64,
+        lagged: bool,
     ) -> Option<ContactLoad<T>> {
         if proj.distance < self.a {
             return None;
@@ -272,7 +346,7 @@ impl ContactLaw {
         let v_t = t * v.dot(&t) + e3 * v.dot(&e3);
         let mut force = e1 * f_n;
         let mut friction_power = T::zero();
-        if self.mu > 0.0 {
+        if self.mu > 0.0 && !lagged {
             let g = tanh_over_speed(self.c_v, v_t.norm_squared());
             let ft = v_t * (f_n * c::<T>(self.mu) * g);
             friction_power = -ft.dot(&v_t);
@@ -351,7 +425,7 @@ mod tests {
         for (x, y) in [(0.7e-3, 2.0e-3), (1.3e-3, 2.4e-3), (1.0 - 0.5e-3, 2.1e-3)] {
             let p = Vector3::new(x, y, 0.3e-3);
             let load = l
-                .load(&p, &z, &z, &p, &project(&p), 1.0)
+                .load(&p, &z, &z, &p, &project(&p), 1.0, false)
                 .expect("in contact");
             let h = 1e-9;
             for k in 0..3 {
@@ -365,6 +439,54 @@ mod tests {
                 );
             }
             assert!(load.moment.norm() <= 1e-12 * load.force.norm() * l.r_o);
+        }
+    }
+
+    /// The lagged friction is −∂ψ/∂v_t of the convex dissipation potential (central differences,
+    /// 1e-6 relative), and its derivative in the velocity is negative semi-definite.
+    #[test]
+    fn lagged_friction_is_the_negative_gradient_of_a_convex_potential() {
+        use num_dual::DualSVec64;
+        let l = law();
+        let lag = LaggedNormal {
+            f_n: -0.37,
+            e1: Vector3::new(0.3, -0.4, 0.5).normalize(),
+        };
+        let z = Vector3::zeros();
+        for v in [
+            Vector3::new(2e-4, -1e-4, 3e-5),
+            Vector3::new(0.02, 0.01, -0.03),
+            Vector3::new(-1e-7, 2e-7, 0.0),
+        ] {
+            let psi = |v: &Vector3<f64>| {
+                let vt = v - lag.e1 * lag.e1.dot(v);
+                l.friction_potential(&vt, &lag)
+            };
+            let fr: FrictionLoad<f64> = l.lagged_friction(&v, &z, &lag);
+            let h = 1e-6 * v.norm();
+            for k in 0..3 {
+                let mut dv = Vector3::zeros();
+                dv[k] = h;
+                let fd = -(psi(&(v + dv)) - psi(&(v - dv))) / (2.0 * h);
+                assert!(
+                    (fr.force[k] - fd).abs() <= 1e-6 * fr.force.norm(),
+                    "v {v:?}: F[{k}] = {} against −∂ψ = {fd}",
+                    fr.force[k]
+                );
+            }
+            // ∂F/∂v from dual numbers: symmetric negative semi-definite.
+            let vd = Vector3::from_fn(|i, _| {
+                let mut eps = nalgebra::SVector::<f64, 3>::zeros();
+                eps[i] = 1.0;
+                DualSVec64::<3>::new(v[i], num_dual::Derivative::some(eps))
+            });
+            let fd: FrictionLoad<DualSVec64<3>> =
+                l.lagged_friction(&vd, &z.map(DualSVec64::from_re), &lag);
+            let jac = nalgebra::Matrix3::from_fn(|r, c| fd.force[r].eps.0.map_or(0.0, |e| e[c]));
+            assert!((jac - jac.transpose()).norm() <= 1e-9 * jac.norm());
+            let eig = jac.symmetric_eigen().eigenvalues;
+            assert!(eig.max() <= 1e-9 * jac.norm(), "eigenvalues {eig:?}");
+            assert!(fr.power >= 0.0);
         }
     }
 

@@ -128,6 +128,10 @@ pub enum ContactPointsSpec {
     NodesAndMidpoints,
     /// Nodes only; k in N/m, c_w in N·s/m (chapter 2).
     Nodes,
+    /// Line contact: Gauss–Legendre points along every element on the interpolated centerline
+    /// (`tube.quadrature_points` per element); k in N/m², c_w in N·s/m², as
+    /// `nodes_and_midpoints`.
+    Line,
 }
 
 /// The rigid tube.
@@ -146,6 +150,9 @@ pub struct TubeSpec {
     /// Contact evaluation points. Default `nodes_and_midpoints`.
     #[serde(default)]
     pub contact_points: ContactPointsSpec,
+    /// Gauss points per element of the `line` contact, 1..=6. Default 4; only with `line`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub quadrature_points: Option<usize>,
     /// Length ℓ_m \[m\] ≥ 0 of the rounded mouth at each tube end: the contact load of a point at
     /// arc length s is scaled by smoothstep(s/ℓ_m) near the entry and smoothstep((L − s)/ℓ_m) near
     /// the exit, so that a point crossing an end feels a load that grows continuously (C¹) instead
@@ -285,6 +292,21 @@ pub struct SolverSpec {
     pub max_steps: usize,
     /// State at t = 0. Default `static_equilibrium`.
     pub initial_state: InitialStateSpec,
+    /// How the implicit stages are solved. Default `trust_region`.
+    pub stage_solver: StageSolverSpec,
+}
+
+/// How the implicit method solves its stages (see [`crate::scene::StageSolver`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StageSolverSpec {
+    /// Newton on the friction law as it is, with a trust region on the sliding velocity and
+    /// backtracking.
+    #[default]
+    TrustRegion,
+    /// Newton with an exact line search on the stage's incremental potential, the friction's
+    /// normal force lagged and updated by outer iterations.
+    LineSearch,
 }
 
 /// How a run starts.
@@ -313,6 +335,7 @@ impl Default for SolverSpec {
             max_newton_iterations: 8,
             max_steps: 10_000_000,
             initial_state: InitialStateSpec::StaticEquilibrium,
+            stage_solver: StageSolverSpec::TrustRegion,
         }
     }
 }

@@ -4,11 +4,11 @@
 use super::error::SceneError;
 use super::schema::{
     ContactPointsSpec, ContactSpec, InitialStateSpec, InputsSpec, MethodSpec, PlatformSpec, Scene,
-    SolverSpec, Switch, TipSpec, TubeSpec, WireSpec,
+    SolverSpec, StageSolverSpec, Switch, TipSpec, TubeSpec, WireSpec,
 };
 use super::validated::{
     ContactParams, ContactPoints, FidelityParams, InputSpec, Method, PlatformParams, SolverParams,
-    TipParams, TipSpring, TubeParams, ValidatedScene, WireParams,
+    StageSolver, TipParams, TipSpring, TubeParams, ValidatedScene, WireParams,
 };
 use crate::geometry::{Centerline, GeometryError, SegmentSpec};
 use crate::inputs::Profile;
@@ -485,6 +485,28 @@ fn validate_tube(t: &TubeSpec, wire_radius: f64) -> Result<TubeParams> {
         };
         SceneError::invalid(field, message)
     })?;
+    let contact_points = match (t.contact_points, t.quadrature_points) {
+        (ContactPointsSpec::Line, n) => {
+            let n = n.unwrap_or(4);
+            if !(1..=6).contains(&n) {
+                return Err(SceneError::invalid(
+                    "tube.quadrature_points",
+                    format!("tube.quadrature_points must be in 1..=6 (got {n})"),
+                ));
+            }
+            ContactPoints::Line {
+                points_per_element: n,
+            }
+        }
+        (_, Some(_)) => {
+            return Err(SceneError::invalid(
+                "tube.quadrature_points",
+                "tube.quadrature_points applies only to tube.contact_points = \"line\"",
+            ));
+        }
+        (ContactPointsSpec::NodesAndMidpoints, None) => ContactPoints::NodesAndMidpoints,
+        (ContactPointsSpec::Nodes, None) => ContactPoints::Nodes,
+    };
     let r_b = r_a + transition;
     if 2.0 * mouth_length >= centerline.length() {
         return Err(SceneError::invalid(
@@ -520,10 +542,7 @@ fn validate_tube(t: &TubeSpec, wire_radius: f64) -> Result<TubeParams> {
         wall_stiffness: k,
         wall_damping: c_w,
         mouth_length,
-        contact_points: match t.contact_points {
-            ContactPointsSpec::NodesAndMidpoints => ContactPoints::NodesAndMidpoints,
-            ContactPointsSpec::Nodes => ContactPoints::Nodes,
-        },
+        contact_points,
     })
 }
 
@@ -642,6 +661,10 @@ fn validate_solver(s: &SolverSpec) -> Result<SolverParams> {
         min_step,
         max_step,
         max_newton_iterations: s.max_newton_iterations,
+        stage_solver: match s.stage_solver {
+            StageSolverSpec::TrustRegion => StageSolver::TrustRegion,
+            StageSolverSpec::LineSearch => StageSolver::LineSearch,
+        },
         max_steps: s.max_steps,
         start_in_equilibrium: s.initial_state == InitialStateSpec::StaticEquilibrium,
     })

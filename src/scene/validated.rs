@@ -53,6 +53,10 @@ pub enum ContactPoints {
     NodesAndMidpoints,
     /// Point contacts at the nodes only (chapter 2, §2.2.3); `wall_stiffness` [N/m], `wall_damping` [N·s/m].
     Nodes,
+    /// Line contact: the wall potential, damping and friction integrated along each element on
+    /// the cubic Hermite centerline with `points_per_element` Gauss–Legendre points; per unit
+    /// length like [`ContactPoints::NodesAndMidpoints`].
+    Line { points_per_element: usize },
 }
 
 /// The rigid tube (the endoscope's access channel).
@@ -143,6 +147,21 @@ pub struct SolverParams {
     pub max_steps: usize,
     /// True: start from the static equilibrium; false: from the laid-out wire at rest.
     pub start_in_equilibrium: bool,
+    /// How the implicit method solves its stages.
+    pub stage_solver: StageSolver,
+}
+
+/// How the implicit method (TR-BDF2) solves each stage's nonlinear equations.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StageSolver {
+    /// Newton on the thesis' friction law as it is (normal force of the iterate), globalised by
+    /// a trust region on the sliding velocity and Deuflhard's natural monotonicity test.
+    #[default]
+    TrustRegion,
+    /// The stage as the minimisation of an incremental potential: the friction's normal force and
+    /// contact frame lagged (updated by outer iterations until they move by less than rtol), and
+    /// an exact line search along each Newton direction.
+    LineSearch,
 }
 
 /// The reductions a run uses, resolved from [`crate::scene::FidelitySpec`] (`auto` decided).
