@@ -1318,3 +1318,28 @@ fn proximal_end_must_be_on_the_straight_entry() {
     s.wire.proximal_arclength = 0.05;
     assert!(s.validate().is_ok());
 }
+
+/// Line contact: the number of Gauss points is checked, and it is an error where it does not
+/// apply.
+#[test]
+fn line_contact_quadrature_points_are_validated() {
+    use instrument_in_tube::scene::ContactPoints;
+    let mut v = base_json();
+    set(&mut v, "/tube/contact_points", json!("line"));
+    let s = ok(&v);
+    assert_eq!(
+        s.tube.as_ref().unwrap().contact_points,
+        ContactPoints::Line {
+            points_per_element: 4
+        }
+    );
+    let mut bad = v.clone();
+    set(&mut bad, "/tube/quadrature_points", json!(7));
+    expect_invalid(&parse(&bad), "tube.quadrature_points", &["1..=6", "7"]);
+    expect_json_invalid(
+        "/tube/quadrature_points",
+        json!(3),
+        "tube.quadrature_points",
+        &["line"],
+    );
+}
