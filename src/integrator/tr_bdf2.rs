@@ -41,6 +41,9 @@ const E3: f64 = D - D / 3.0;
 /// Newton iterations per stage whose step the line search shortened, on top of
 /// `max_newton_iterations`.
 const MAX_DAMPED_ITERATIONS: usize = 12;
+/// A lag update that moves no normal force by more than this (relative to the largest) leaves the
+/// stage's solution as it is.
+const LAG_UNCHANGED: f64 = 1e-12;
 /// Residual evaluations of one line search.
 const MAX_LINE_SEARCH_EVALUATIONS: usize = 8;
 /// Newton iterations per stage whose correction the system may shorten (its trust region), on
@@ -213,6 +216,10 @@ pub struct TrBdf2 {
     /// The last Newton correction applied (δa, δα, δλ per node), for backtracking.
     last_step: Vec<f64>,
     s1: Stage,
+    /// The time at which `s1` holds the first stage (the accelerations, tensions and
+    /// quadrature rates of the state there): the last accepted step's final stage (first same as
+    /// last) or the explicit evaluation of a rejected attempt. None: evaluate.
+    first_stage_at: Option<f64>,
     s2: Stage,
     s3: Stage,
     trial: NodeStates,
@@ -261,6 +268,7 @@ impl TrBdf2 {
             dw: vec![Vector3::zeros(); n_nodes],
             last_step: vec![0.0; 7 * n_nodes],
             s1: Stage::new(n_nodes),
+            first_stage_at: None,
             s2: Stage::new(n_nodes),
             s3: Stage::new(n_nodes),
             trial: NodeStates::zeros(n_nodes),
@@ -302,6 +310,7 @@ impl TrBdf2 {
 
     /// Forgets the cached tangents (call after an external change of the state or the inputs).
     pub fn invalidate(&mut self) {
+        self.first_stage_at = None;
         self.tangents_valid = false;
         self.factored_hd = f64::NAN;
     }
@@ -313,6 +322,9 @@ impl TrBdf2 {
         state: &mut IntegratorState,
         t_end: f64,
     ) -> Result<(), IntegrationError> {
+        // Each call starts from an explicit evaluation (the inputs may have changed, and a
+        // rollback to this point then repeats the run bit for bit).
+        self.first_stage_at = None;
         super::drive(self, sys, state, t_end)
     }
 
@@ -555,15 +567,16 @@ impl TrBdf2 {
     /// (c(x) = 0, two Gauss–Newton sweeps) and then velocities (G·v = ġ_base), each solving
     /// [M, Gᵀ; G, 0]·[Δ; μ] = [0; −residual]. Without it the velocities drift off the tangent space
     /// (the stages hold c = 0 only), the next explicit stage sees accelerations inconsistent with
-    /// the implicit ones, and the error estimate stops shrinking with the step.
+    /// the implicit ones, and the error estimate stops shrinking with the step. True when it moved
+    /// the state.
     fn project_onto_constraints<S: MechanicalSystem>(
         &mut self,
         sys: &S,
         t: f64,
         s: &mut NodeStates,
-    ) -> Result<(), IntegrationError> {
+    ) -> Result<bool, IntegrationError> {
         let Some(lengths) = sys.chain_lengths() else {
-            return Ok(());
+            return Ok(false);
         };
         let n = self.n;
         let (xb, vb, _) = sys.base_motion(t);
@@ -579,7 +592,7 @@ impl TrBdf2 {
         let project_x = c_max > 1e-15;
         let project_v = cdot_max > 0.1 * self.scales.atol_v;
         if !(project_x || project_v) {
-            return Ok(());
+            return Ok(false);
         }
         for sweep in 0..3 {
             if (sweep < 2 && !project_x) || (sweep == 2 && !project_v) {
@@ -623,7 +636,7 @@ impl TrBdf2 {
                 }
             }
         }
-        Ok(())
+        Ok(true)
     }
 
     /// Builds the stage configuration from (a, α) into `trial` and the stage's rate vectors.
@@ -1028,8 +1041,9 @@ impl TrBdf2 {
     /// full step overshoots the minimum (g(1) > ½|g(0)|). On regularised friction a full step
     /// across a reversal of the sliding (where tanh saturates between iterate and solution)
     /// overshoots by orders of magnitude; the search stops it where the potential is least.
-    /// When the iterate has converged, the lag is updated to it (outer iteration); if that changes
-    /// a friction bound enough to move a node by 1 % of the position tolerance, Newton goes on.
+    /// When the iterate has converged, the lag is updated to it (outer iteration) and the stage is
+    /// done when the correction the updated lag asks for is within Newton's tolerance; otherwise
+    /// Newton goes on.
     fn solve_stage<S: MechanicalSystem>(
         &mut self,
         sys: &mut S,
@@ -1040,8 +1054,7 @@ impl TrBdf2 {
     ) -> Result<bool, IntegrationError> {
         let hd = geometry.0;
         let constrained = sys.chain_lengths().is_some();
-        // The lag is consistent when no normal force moved by more than rtol of the largest.
-        let lag_tolerance = self.scales.rtol;
+        let mut verifying_lag = false;
         sys.lag_friction();
         let max_it = self.params.max_newton_iterations;
         let mut prev_norm = f64::INFINITY;
@@ -1072,19 +1085,24 @@ impl TrBdf2 {
             if !norm.is_finite() {
                 return Ok(false);
             }
-            if newton::converged(it, norm, prev_norm) {
+            if verifying_lag && norm < newton::NEWTON_TOLERANCE
+                || !verifying_lag && newton::converged(it, norm, prev_norm)
+            {
                 Self::move_stage(stage, &self.dir, 1.0, constrained);
                 Self::stage_configuration(stage, geometry.1, hd, geometry.2, &mut self.trial);
-                // Outer iteration: the lag follows the converged iterate.
-                if sys.lag_friction() <= lag_tolerance {
+                // Outer iteration: the lag follows the converged iterate; the correction the
+                // new lag asks for (in the error test's units) must be within Newton's tolerance.
+                if verifying_lag || sys.lag_friction() <= LAG_UNCHANGED {
                     return Ok(true);
                 }
                 if !self.stage_residual(sys, stage, t_stage, geometry) {
                     return Ok(false);
                 }
+                verifying_lag = true;
                 prev_norm = f64::INFINITY;
                 continue;
             }
+            verifying_lag = false;
             let s = self.line_search(sys, stage, t_stage, geometry, constrained)?;
             if s == 0.0 {
                 return Ok(false);
@@ -1231,9 +1249,23 @@ impl TrBdf2 {
         }
         // Start on the constraint manifold with the base's current velocity (a velocity jump of the
         // prescribed motion is an impulse on a rigid chain; this applies it).
-        self.project_onto_constraints(sys, t, &mut state.nodes)?;
+        if self.project_onto_constraints(sys, t, &mut state.nodes)? {
+            self.first_stage_at = None;
+        }
         let xn = state.nodes.clone();
-        let p1 = self.explicit_accelerations(sys, t, &xn)?;
+        let mut kinks = Vec::new();
+        sys.breakpoints(t - 1e-13 * t.abs().max(1.0), t, &mut kinks);
+        let reuse = self.params.stage_solver == StageSolver::LineSearch
+            && self.first_stage_at == Some(t)
+            && kinks.is_empty();
+        let p1 = if reuse {
+            self.s1.power
+        } else {
+            let p = self.explicit_accelerations(sys, t, &xn)?;
+            self.s1.power = p;
+            self.first_stage_at = Some(t);
+            p
+        };
         for i in 0..n {
             self.s1.v[i] = xn.v[i];
             self.s1.w[i] = xn.w[i];
@@ -1370,6 +1402,12 @@ impl TrBdf2 {
         }
         state.t = t + h;
         sys.accept_step(state.t, &state.nodes);
+        // First same as last: the final stage is the next step's first (stiffly accurate).
+        self.s1.a.clone_from(&s3.a);
+        self.s1.alpha.clone_from(&s3.alpha);
+        self.s1.lambda.clone_from(&s3.lambda);
+        self.s1.power = s3.power;
+        self.first_stage_at = Some(state.t);
         // Tangents are reused across steps while Newton converges well (refreshed on slow
         // convergence inside the stage solver).
         Ok(Some(h * fac.clamp(0.2, 5.0)))
