@@ -9,7 +9,6 @@ use crate::integrator::constraints::{self, Link};
 use crate::integrator::explicit::BogackiShampine;
 use crate::integrator::quasi_static::QuasiStatic;
 use crate::integrator::tr_bdf2::{StepperCache, TrBdf2};
-use crate::integrator::QuadratureRates;
 use crate::integrator::{
     IntegrationError, IntegratorState, IntegratorStats, MechanicalSystem, NodeStates,
 };
@@ -19,7 +18,10 @@ use crate::model::natural_frequency::{self, Criterion};
 use crate::model::{BroadPhaseAnchor, MotionSource, WireModel};
 use crate::outputs::{LoadCells, Outputs};
 use crate::scene::{Method, PlaneOfMotion, Switch, ValidatedScene};
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
+
+mod snapshot;
+pub use snapshot::{SnapshotData, SNAPSHOT_VERSION};
 
 /// A failure of the engine, typed so that the FMU can map it onto a status.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -58,178 +60,7 @@ pub struct Snapshot {
     cache: Option<StepperCache>,
 }
 
-/// Version tag of [`Snapshot::to_bytes`]; bumped whenever the layout changes.
-pub const SNAPSHOT_VERSION: u32 = 3;
-const SNAPSHOT_MAGIC: &[u8; 4] = b"IITS";
-
 impl Snapshot {
-    /// Serialises the snapshot: magic, version, counts, then little-endian f64s.
-    pub fn to_bytes(&self) -> Vec<u8> {
-        let st = &self.state;
-        let n = st.nodes.len();
-        let mut f: Vec<f64> = vec![
-            st.t,
-            st.quadrature[0],
-            st.quadrature[1],
-            st.h_next,
-            self.theta_out,
-            self.twist_prev,
-            if self.planar { 1.0 } else { 0.0 },
-        ];
-        for i in 0..n {
-            f.extend(st.nodes.x[i].iter());
-            f.extend(st.nodes.r[i].iter());
-            f.extend(st.nodes.v[i].iter());
-            f.extend(st.nodes.w[i].iter());
-        }
-        f.extend(st.lambda.iter());
-        for h in &self.hints {
-            match h {
-                Some(h) => f.extend([1.0, h.segment as f64, h.param]),
-                None => f.extend([0.0, 0.0, 0.0]),
-            }
-        }
-        for a in &self.anchors {
-            match a {
-                Some(a) => f.extend([1.0, a.position.x, a.position.y, a.position.z, a.distance]),
-                None => f.extend([0.0; 5]),
-            }
-        }
-        let before_cache = f.len();
-        if let Some(c) = &self.cache {
-            let (k, cm, lu, lu_red, hd, valid) = c.parts();
-            let flag = |b: bool| if b { 1.0 } else { 0.0 };
-            f.extend([hd, flag(valid), flag(c.planar())]);
-            k.write_f64s(&mut f);
-            cm.write_f64s(&mut f);
-            lu.write_f64s(&mut f);
-            lu_red.write_f64s(&mut f);
-        }
-        let cache_len = f.len() - before_cache;
-        let mut out = Vec::with_capacity(24 + 8 * f.len());
-        out.extend_from_slice(SNAPSHOT_MAGIC);
-        out.extend_from_slice(&SNAPSHOT_VERSION.to_le_bytes());
-        for count in [
-            n as u32,
-            st.lambda.len() as u32,
-            self.hints.len() as u32,
-            cache_len as u32,
-        ] {
-            out.extend_from_slice(&count.to_le_bytes());
-        }
-        for x in f {
-            out.extend_from_slice(&x.to_le_bytes());
-        }
-        out
-    }
-
-    /// Inverse of [`Snapshot::to_bytes`]; rejects a wrong magic, version or size.
-    pub fn from_bytes(bytes: &[u8]) -> Result<Snapshot, String> {
-        if bytes.len() < 24 || &bytes[0..4] != SNAPSHOT_MAGIC {
-            return Err("not an InstrumentInTube state (bad magic)".into());
-        }
-        let word = |k: usize| u32::from_le_bytes(bytes[4 + 4 * k..8 + 4 * k].try_into().unwrap());
-        let version = word(0);
-        if version != SNAPSHOT_VERSION {
-            return Err(format!(
-                "serialized state version {version}, this FMU reads version {SNAPSHOT_VERSION}"
-            ));
-        }
-        let (n, nl, nh, nc) = (
-            word(1) as usize,
-            word(2) as usize,
-            word(3) as usize,
-            word(4) as usize,
-        );
-        // One broad-phase anchor per contact site, as many as hints.
-        let count = 7 + 18 * n + nl + 8 * nh + nc;
-        if bytes.len() != 24 + 8 * count {
-            return Err(format!(
-                "serialized state has {} bytes, expected {}",
-                bytes.len(),
-                24 + 8 * count
-            ));
-        }
-        let f: Vec<f64> = bytes[24..]
-            .chunks_exact(8)
-            .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
-            .collect();
-        let mut k = 7;
-        let mut take = |m: usize| {
-            let s = &f[k..k + m];
-            k += m;
-            s.to_vec()
-        };
-        let mut nodes = NodeStates::zeros(n);
-        for i in 0..n {
-            nodes.x[i] = Vector3::from_column_slice(&take(3));
-            nodes.r[i] = Matrix3::from_column_slice(&take(9));
-            nodes.v[i] = Vector3::from_column_slice(&take(3));
-            nodes.w[i] = Vector3::from_column_slice(&take(3));
-        }
-        let lambda = take(nl);
-        let hints = (0..nh)
-            .map(|_| {
-                let h = take(3);
-                (h[0] != 0.0).then_some(ProjectionHint {
-                    segment: h[1] as usize,
-                    param: h[2],
-                })
-            })
-            .collect();
-        let anchors = (0..nh)
-            .map(|_| {
-                let a = take(5);
-                (a[0] != 0.0).then(|| BroadPhaseAnchor {
-                    position: Vector3::new(a[1], a[2], a[3]),
-                    distance: a[4],
-                })
-            })
-            .collect();
-        let planar = f[6] != 0.0;
-        let cache = if nc > 0 {
-            let mut it = take(nc).into_iter();
-            let hd = it.next().ok_or("truncated iteration cache")?;
-            let valid = it.next().ok_or("truncated iteration cache")? != 0.0;
-            let cache_planar = it.next().ok_or("truncated iteration cache")? != 0.0;
-            let bad = || "corrupt iteration cache in the serialized state".to_string();
-            let k = BlockTridiagonal::<6>::read_f64s(n, &mut it).ok_or_else(bad)?;
-            let c = BlockTridiagonal::<6>::read_f64s(n, &mut it).ok_or_else(bad)?;
-            let lu = BlockTridiagonalLu::<7>::read_f64s(n, &mut it).ok_or_else(bad)?;
-            let lu_red = BlockTridiagonalLu::<4>::read_f64s(n, &mut it).ok_or_else(bad)?;
-            if it.next().is_some() {
-                return Err(bad());
-            }
-            Some(StepperCache::from_parts(
-                k,
-                c,
-                lu,
-                lu_red,
-                hd,
-                valid,
-                cache_planar,
-            ))
-        } else {
-            None
-        };
-        let state = IntegratorState {
-            t: f[0],
-            nodes,
-            quadrature: QuadratureRates::new(f[1], f[2]),
-            h_next: f[3],
-            lambda,
-        };
-        Ok(Snapshot {
-            state,
-            theta_out: f[4],
-            twist_prev: f[5],
-            hints,
-            anchors,
-            planar,
-            cache,
-        })
-    }
-
     /// Simulated time of the snapshot [s].
     pub fn time(&self) -> f64 {
         self.state.t

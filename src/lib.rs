@@ -18,7 +18,10 @@
 //! | outputs (tip motion, forces, platform, load cells) | [`outputs`] |
 //! | the stand-alone simulation driver used by the CLI and the FMU | [`engine`] |
 //!
-//! All quantities are SI (m, kg, s, N, rad) unless a doc comment says otherwise. No FMI code lives here.
+//! All quantities are SI (m, kg, s, N, rad) unless a doc comment says otherwise. The FMI boundary
+//! is [`fmi`]; the only `unsafe` code of the crate is there, each block with its `SAFETY` comment.
+
+#![deny(unsafe_op_in_unsafe_fn, clippy::undocumented_unsafe_blocks)]
 
 pub mod engine;
 

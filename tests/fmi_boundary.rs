@@ -1,6 +1,7 @@
 //! The FMI boundary called in-process as a master would: lifecycle, independence of instances,
-//! state rollback and serialization (bit for bit), reset, and every kind of misuse giving an error
-//! status and a log message without a crash.
+//! state rollback and serialization (bit for bit, also into a freshly instantiated instance),
+//! reset, strings, the declared output dependencies, failure reasons reaching the logger with
+//! logging off, and every kind of misuse giving an error status and a log message without a crash.
 
 use fmi_sys::fmi2::*;
 use instrument_in_tube::fmi::model_description::GUID;
@@ -10,8 +11,9 @@ use std::ffi::{CStr, CString};
 use std::ptr::{null, null_mut};
 use std::sync::{Mutex, OnceLock};
 
-/// Log messages captured from the FMU's logger, by instance name.
-static LOG: Mutex<Vec<(String, String)>> = Mutex::new(Vec::new());
+/// Log messages captured from the FMU's logger: instance name, message, level (fmi-sys maps
+/// fmi2Discard to Trace, fmi2Error and fmi2Fatal to Error, fmi2OK to Info).
+static LOG: Mutex<Vec<(String, String, log::Level)>> = Mutex::new(Vec::new());
 
 struct Capture;
 impl log::Log for Capture {
@@ -21,7 +23,7 @@ impl log::Log for Capture {
     fn log(&self, r: &log::Record) {
         LOG.lock()
             .unwrap()
-            .push((r.target().to_owned(), r.args().to_string()));
+            .push((r.target().to_owned(), r.args().to_string(), r.level()));
     }
     fn flush(&self) {}
 }
@@ -38,8 +40,17 @@ fn messages(name: &str) -> Vec<String> {
     LOG.lock()
         .unwrap()
         .iter()
-        .filter(|(n, _)| n == name)
-        .map(|(_, m)| m.clone())
+        .filter(|(n, _, _)| n == name)
+        .map(|(_, m, _)| m.clone())
+        .collect()
+}
+
+fn messages_at(name: &str, level: log::Level) -> Vec<String> {
+    LOG.lock()
+        .unwrap()
+        .iter()
+        .filter(|(n, _, l)| n == name && *l == level)
+        .map(|(_, m, _)| m.clone())
         .collect()
 }
 
@@ -58,6 +69,10 @@ fn resources_uri() -> CString {
 }
 
 fn instantiate(name: &str, guid: &str) -> fmi2Component {
+    instantiate_logging(name, guid, true)
+}
+
+fn instantiate_logging(name: &str, guid: &str, logging_on: bool) -> fmi2Component {
     install_logger();
     let name = CString::new(name).unwrap();
     let guid = CString::new(guid).unwrap();
@@ -71,7 +86,7 @@ fn instantiate(name: &str, guid: &str) -> fmi2Component {
             res.as_ptr(),
             cb,
             0,
-            1,
+            logging_on as fmi2Boolean,
         )
     }
 }
@@ -362,4 +377,249 @@ fn parameters_override_the_scene() {
     );
     assert_eq!(last[5], 0.0, "no friction work");
     unsafe { fmi2FreeInstance(c) };
+}
+
+/// Every output value reference (Real and Integer) of the table.
+fn all_outputs(c: fmi2Component) -> (Vec<f64>, i32) {
+    let reals: Vec<u32> = vars::VARIABLES
+        .iter()
+        .filter(|v| v.causality == vars::Causality::Output && v.var_type == vars::VarType::Real)
+        .map(|v| v.vr)
+        .collect();
+    let mut n = 0;
+    assert_eq!(
+        unsafe { fmi2GetInteger(c, &vars::VR_CONTACT_COUNT, 1, &mut n) },
+        fmi2Status_fmi2OK
+    );
+    (get_reals(c, &reals), n)
+}
+
+#[test]
+fn get_string_returns_pointers_valid_together() {
+    let c = instantiate("strings", GUID);
+    assert_eq!(
+        init(c, Some("ch4_capstan_long_entry.json")),
+        fmi2Status_fmi2OK
+    );
+    unsafe {
+        let vrs = [vars::VR_SCENE_FILE, vars::VR_SCENE_FILE];
+        let mut out = [null(); 2];
+        assert_eq!(
+            fmi2GetString(c, vrs.as_ptr(), 2, out.as_mut_ptr()),
+            fmi2Status_fmi2OK
+        );
+        // Both pointers are readable after the call (the first one used to be freed by the second
+        // pass of the loop).
+        for p in out {
+            assert!(!p.is_null());
+            assert_eq!(
+                CStr::from_ptr(p).to_str(),
+                Ok("ch4_capstan_long_entry.json")
+            );
+        }
+        // An unknown String value reference is an error with a message.
+        let bad = [vars::VR_SCENE_FILE, vars::VR_MU];
+        assert_eq!(
+            fmi2GetString(c, bad.as_ptr(), 2, out.as_mut_ptr()),
+            fmi2Status_fmi2Error
+        );
+        assert!(messages("strings")
+            .iter()
+            .any(|m| m == "fmi2GetString: unknown String value reference 100"));
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn a_state_set_into_a_freshly_instantiated_instance_continues_bit_for_bit() {
+    let a = instantiate("fresh_src", GUID);
+    unsafe {
+        assert_eq!(
+            fmi2SetupExperiment(a, 0, 0.0, 0.0, 0, 0.0),
+            fmi2Status_fmi2OK
+        );
+        assert_eq!(fmi2EnterInitializationMode(a), fmi2Status_fmi2OK);
+    }
+    // A parameter away from its start value: the state must carry it.
+    assert_eq!(set_real(a, vars::VR_MU, 0.3), fmi2Status_fmi2OK);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(a) }, fmi2Status_fmi2OK);
+    run(a, 0, 30, 1e-3);
+    unsafe {
+        let mut st: fmi2FMUstate = null_mut();
+        assert_eq!(fmi2GetFMUstate(a, &mut st), fmi2Status_fmi2OK);
+        let mut size = 0usize;
+        assert_eq!(
+            fmi2SerializedFMUstateSize(a, st, &mut size),
+            fmi2Status_fmi2OK
+        );
+        let mut buf = vec![0 as fmi2Byte; size];
+        assert_eq!(
+            fmi2SerializeFMUstate(a, st, buf.as_mut_ptr(), size),
+            fmi2Status_fmi2OK
+        );
+        let first = run(a, 30, 60, 1e-3);
+
+        // A fresh instance: instantiated only, no experiment set up, no initialization.
+        let b = instantiate_logging("fresh_dst", GUID, false);
+        let mut st2: fmi2FMUstate = null_mut();
+        assert_eq!(
+            fmi2DeSerializeFMUstate(b, buf.as_ptr(), size, &mut st2),
+            fmi2Status_fmi2OK
+        );
+        assert_eq!(fmi2SetFMUstate(b, st2), fmi2Status_fmi2OK);
+        let mut mu = 0.0;
+        assert_eq!(fmi2GetReal(b, &vars::VR_MU, 1, &mut mu), fmi2Status_fmi2OK);
+        assert_eq!(mu, 0.3);
+        let restored = run(b, 30, 60, 1e-3);
+        assert_eq!(first, restored, "fresh instance after fmi2SetFMUstate");
+        // And a state saved before initialization takes an initialised instance back there.
+        let c = instantiate("fresh_early", GUID);
+        let mut early: fmi2FMUstate = null_mut();
+        assert_eq!(fmi2GetFMUstate(c, &mut early), fmi2Status_fmi2OK);
+        assert_eq!(fmi2SetFMUstate(a, early), fmi2Status_fmi2OK);
+        assert_eq!(init(a, None), fmi2Status_fmi2OK);
+        for (x, s) in [(&mut st, a), (&mut st2, b), (&mut early, c)] {
+            assert_eq!(fmi2FreeFMUstate(s, x), fmi2Status_fmi2OK);
+            assert!(x.is_null());
+        }
+        fmi2FreeInstance(a);
+        fmi2FreeInstance(b);
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn changing_an_input_without_a_step_changes_no_output() {
+    // ModelStructure declares dependencies="" for every output; this is what proves it.
+    let c = instantiate("feedthrough", GUID);
+    unsafe {
+        assert_eq!(
+            fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0),
+            fmi2Status_fmi2OK
+        );
+        assert_eq!(fmi2EnterInitializationMode(c), fmi2Status_fmi2OK);
+    }
+    // In initialization mode: the initial unknowns do not depend on the inputs either.
+    assert_eq!(set_real(c, vars::VR_X_IN, 0.004), fmi2Status_fmi2OK);
+    assert_eq!(set_real(c, vars::VR_THETA_IN, 0.3), fmi2Status_fmi2OK);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(c) }, fmi2Status_fmi2OK);
+    let reference = instantiate("feedthrough_ref", GUID);
+    assert_eq!(init(reference, None), fmi2Status_fmi2OK);
+    assert_eq!(all_outputs(c), all_outputs(reference));
+    run(c, 0, 25, 1e-3);
+    let before = all_outputs(c);
+    assert!(before.0.iter().any(|v| *v != 0.0));
+    unsafe {
+        let vrs = [vars::VR_X_IN, vars::VR_THETA_IN];
+        let vals = [0.05, -1.0];
+        assert_eq!(
+            fmi2SetReal(c, vrs.as_ptr(), 2, vals.as_ptr()),
+            fmi2Status_fmi2OK
+        );
+        let orders = [1, 2];
+        assert_eq!(
+            fmi2SetRealInputDerivatives(c, vrs.as_ptr(), 2, orders.as_ptr(), vals.as_ptr()),
+            fmi2Status_fmi2OK
+        );
+    }
+    assert_eq!(all_outputs(c), before, "an output changed without a step");
+    // The step then does see the new input.
+    assert_eq!(unsafe { fmi2DoStep(c, 0.025, 1e-3, 1) }, fmi2Status_fmi2OK);
+    assert_ne!(all_outputs(c), before);
+    unsafe {
+        fmi2FreeInstance(c);
+        fmi2FreeInstance(reference);
+    }
+}
+
+/// No message repeats its function prefix or shows Rust debug formatting.
+fn assert_clean(msgs: &[String]) {
+    for m in msgs {
+        let prefix = m.split(':').next().unwrap_or("");
+        assert!(
+            !m[prefix.len()..].contains(&format!("{prefix}:")),
+            "doubled prefix: {m}"
+        );
+        for debug in ["Some(", "None", "Err(", "Ok(", "\\\"", "\"/"] {
+            assert!(!m.contains(debug), "Rust debug text {debug:?} in: {m}");
+        }
+    }
+}
+
+#[test]
+fn a_discard_reason_reaches_the_logger_with_logging_off() {
+    let c = instantiate_logging("discard", GUID, false);
+    assert_eq!(init(c, None), fmi2Status_fmi2OK);
+    run(c, 0, 12, 1e-3);
+    // A 10 m jump of the proximal end within 1 ms: the integrator gives up.
+    assert_eq!(set_real(c, vars::VR_X_IN, 10.0), fmi2Status_fmi2OK);
+    assert_eq!(
+        unsafe { fmi2DoStep(c, 0.012, 1e-3, 1) },
+        fmi2Status_fmi2Discard
+    );
+    let discards = messages_at("discard", log::Level::Trace);
+    assert_eq!(discards.len(), 1, "{discards:?}");
+    assert!(
+        discards[0].starts_with("fmi2DoStep: step from t = 0.012"),
+        "{}",
+        discards[0]
+    );
+    // The outputs of the last good step are still there, and a refused call repeats the reason.
+    let mut t = 0.0;
+    unsafe {
+        assert_eq!(
+            fmi2GetRealStatus(c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut t),
+            fmi2Status_fmi2OK
+        );
+    }
+    assert!((t - 0.012).abs() < 1e-12);
+    assert!(all_outputs(c).0.iter().all(|v| v.is_finite()));
+    assert_eq!(set_real(c, vars::VR_X_IN, 0.0), fmi2Status_fmi2Error);
+    let errors = messages_at("discard", log::Level::Error);
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    assert!(
+        errors[0].starts_with("fmi2SetReal: must not be called in state stepFailed (the last fmi2DoStep returned fmi2Discard: step from t = 0.012"),
+        "{}",
+        errors[0]
+    );
+    // Nothing but the failures was sent (logging is off).
+    assert_eq!(messages("discard").len(), 2);
+    assert_clean(&messages("discard"));
+    unsafe { fmi2FreeInstance(c) };
+}
+
+#[test]
+fn messages_have_one_prefix_and_no_debug_text() {
+    let c = instantiate("clean", GUID);
+    unsafe {
+        assert_eq!(fmi2SetDebugLogging(c, 1, 0, null()), fmi2Status_fmi2OK);
+        assert_eq!(set_real(c, vars::VR_X_OUT, 1.0), fmi2Status_fmi2Error);
+        assert_eq!(fmi2Reset(c), fmi2Status_fmi2OK);
+        assert_eq!(set_real(c, vars::VR_MU, f64::NAN), fmi2Status_fmi2Error);
+        assert_eq!(fmi2Reset(c), fmi2Status_fmi2OK);
+        let vr = 7u32;
+        let b = 1;
+        assert_eq!(fmi2SetBoolean(c, &vr, 1, &b), fmi2Status_fmi2Error);
+        assert_eq!(fmi2Reset(c), fmi2Status_fmi2OK);
+        assert_eq!(init(c, None), fmi2Status_fmi2OK);
+        let mut v = 0;
+        assert_eq!(fmi2GetBoolean(c, &vr, 1, &mut v), fmi2Status_fmi2Error);
+        fmi2FreeInstance(c);
+    }
+    let msgs = messages("clean");
+    for expected in [
+        "fmi2SetReal: x_out is an output and cannot be set",
+        "fmi2SetReal: mu = NaN is not finite",
+        "fmi2SetBoolean: unknown Boolean value reference 7 (the model has no Boolean variables)",
+        "fmi2GetBoolean: unknown Boolean value reference 7 (the model has no Boolean variables)",
+    ] {
+        assert!(
+            msgs.iter().any(|m| m == expected),
+            "{expected} not in {msgs:?}"
+        );
+    }
+    assert!(msgs
+        .iter()
+        .any(|m| m.starts_with("fmi2Instantiate: resources /")));
+    assert_clean(&msgs);
 }

@@ -91,8 +91,12 @@ impl MotionSource for StepMotion {
     }
 }
 
+/// Duration of the start-up [s]: a run starts at rest, and the proximal path joins the master's
+/// input by `start time + START_UP` (or by the end of the first step if that is later).
+pub const START_UP: f64 = 0.01;
+
 /// What is known of one input channel at a communication point.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct InputChannel {
     /// Value set by the master for the current communication point.
     pub value: f64,
@@ -105,9 +109,31 @@ pub struct InputChannel {
     /// Where the prescribed path currently is (position, velocity).
     pub position: f64,
     pub velocity: f64,
+    /// End of the start-up [s]: until then a mismatch between the path and the extrapolated input
+    /// is blended out toward this instant rather than over one step.
+    pub start_up_end: f64,
 }
 
 impl InputChannel {
+    /// At the start time `t0` (fmi2ExitInitializationMode): the path is at rest at the initial
+    /// placement (zero), whatever the master has set; the start-up runs until `t0 + START_UP`.
+    pub fn start(&mut self, t0: f64) {
+        self.position = 0.0;
+        self.velocity = 0.0;
+        self.previous = None;
+        self.before_previous = None;
+        self.start_up_end = t0 + START_UP;
+    }
+
+    /// Every number the channel holds (for the checks of a deserialized state).
+    pub fn values(&self) -> impl Iterator<Item = f64> + '_ {
+        [self.value, self.position, self.velocity, self.start_up_end]
+            .into_iter()
+            .chain(self.derivative.iter().flatten().copied())
+            .chain(self.previous.iter().flat_map(|&(t, x)| [t, x]))
+            .chain(self.before_previous.iter().flat_map(|&(t, x)| [t, x]))
+    }
+
     /// The segment for the step [t, t + h].
     pub fn segment(&self, t: f64, h: f64) -> HermiteSegment {
         // Newton divided differences of the set values at t_{k−2}, t_{k−1}, t_k.

@@ -1,32 +1,26 @@
-//! One FMU instance: its state machine, parameters and inputs, the simulation, and the logger.
-//! No FMI types cross into the engine; [`super`] holds the thin `extern "C"` layer.
+//! One FMU instance: its state machine, parameters and inputs, the simulation, and the FMU state
+//! (get/set, and its byte encoding). No FMI types cross into the engine; [`super`] holds the thin
+//! `extern "C"` layer, which prefixes every message of a [`Failure`] with the function's name.
+//!
+//! Every variable is reached through the value-reference table (`src/fmi/variables.rs`): its
+//! [`Role`] says whether it is an input channel, an output column of `outputs::COLUMNS`, a Real
+//! parameter or the scene file. Units are those of the table (SI).
+//!
+//! The serialized FMU state is `IITF`, [`STATE_VERSION`] (u32, little endian), the postcard
+//! encoding of the instance's restorable part ([`InstanceState`]: state machine, time, inputs,
+//! outputs, parameters and scene file, the engine snapshot), then a CRC-32 of everything before it
+//! (u32, little endian). A state carries its parameters, so it can be set into a freshly
+//! instantiated instance: the simulation is built from them and the snapshot restored into it.
 
-use super::input_motion::{InputChannel, StepMotion};
-use super::variables::{self as vars, Causality, VarType};
-use crate::engine::{Simulation, Snapshot};
+use super::input_motion::{HermiteSegment, InputChannel, StepMotion};
+pub use super::states::ModelState;
+use super::variables::{self as vars, Param, Role, VarType, Variable, N_PARAMS};
+use crate::engine::{Simulation, Snapshot, SnapshotData};
 use crate::geometry::SegmentSpec;
-use crate::outputs::Outputs;
+use crate::outputs::{Outputs, COLUMNS};
 use crate::scene::{Scene, TipSpringSpec};
+use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
-
-/// The FMI 2.0 Co-Simulation states (bit flags, as in the Reference FMUs).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ModelState {
-    Instantiated = 1,
-    InitializationMode = 2,
-    StepComplete = 4,
-    StepFailed = 8,
-    Terminated = 16,
-    Error = 32,
-    Fatal = 64,
-}
-
-pub const INSTANTIATED: u32 = ModelState::Instantiated as u32;
-pub const INIT: u32 = ModelState::InitializationMode as u32;
-pub const STEP_COMPLETE: u32 = ModelState::StepComplete as u32;
-pub const STEP_FAILED: u32 = ModelState::StepFailed as u32;
-pub const TERMINATED: u32 = ModelState::Terminated as u32;
-pub const ERROR: u32 = ModelState::Error as u32;
 
 /// An FMI status with the message to log.
 #[derive(Debug, Clone, PartialEq)]
@@ -39,23 +33,63 @@ pub enum Failure {
     Fatal(String),
 }
 
+impl Failure {
+    /// The message to log.
+    pub fn message(&self) -> &str {
+        match self {
+            Failure::Discard(m) | Failure::Error(m) | Failure::Fatal(m) => m,
+        }
+    }
+}
+
 pub type FmiResult<T = ()> = Result<T, Failure>;
 
 fn err<T>(msg: impl Into<String>) -> FmiResult<T> {
     Err(Failure::Error(msg.into()))
 }
 
-/// Number of Real parameters (value references 100 ..).
-const N_REAL_PARAMS: usize = (vars::VR_RTOL - vars::VR_MU + 1) as usize;
+/// What the master chose before fmi2ExitInitializationMode: the parameters and the experiment.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Setup {
+    /// Real parameter values, indexed by [`Param`] (start values until set).
+    pub params: Vec<f64>,
+    /// Whether the master set each parameter (only those override the scene file).
+    pub params_set: Vec<bool>,
+    /// The `scene_file` parameter.
+    pub scene_file: String,
+    /// Start time of the experiment [s].
+    pub start_time: f64,
+    /// Stop time of the experiment [s], if defined.
+    pub stop_time: Option<f64>,
+}
 
-/// Everything of an instance that a rollback restores.
-#[derive(Clone)]
+impl Default for Setup {
+    fn default() -> Self {
+        let mut params = vec![0.0; N_PARAMS];
+        for v in vars::VARIABLES {
+            if let Role::Param(p) = v.role {
+                params[p as usize] = v.start;
+            }
+        }
+        Setup {
+            params,
+            params_set: vec![false; N_PARAMS],
+            scene_file: String::new(),
+            start_time: 0.0,
+            stop_time: None,
+        }
+    }
+}
+
+/// Everything of an instance that fmi2GetFMUstate saves and fmi2SetFMUstate restores.
+#[derive(Debug, Clone)]
 pub struct InstanceState {
     pub model_state: ModelState,
     pub time: f64,
-    pub x_in: InputChannel,
-    pub theta_in: InputChannel,
+    pub last_successful_time: f64,
+    pub inputs: [InputChannel; 2],
     pub outputs: Outputs,
+    pub setup: Setup,
     pub snapshot: Option<Snapshot>,
 }
 
@@ -64,48 +98,36 @@ pub struct Instance {
     pub name: String,
     pub resources: Option<PathBuf>,
     pub model_state: ModelState,
-    pub start_time: f64,
-    pub stop_time: Option<f64>,
-    /// Real parameter values (start values until set) and whether the master set them.
-    params: [f64; N_REAL_PARAMS],
-    params_set: [bool; N_REAL_PARAMS],
-    pub scene_file: String,
-    /// Storage for the string returned by fmi2GetString (valid until the next call).
-    pub scene_file_c: std::ffi::CString,
+    pub setup: Setup,
+    /// Current communication point [s].
     pub time: f64,
-    pub x_in: InputChannel,
-    pub theta_in: InputChannel,
+    /// The input channels, indexed by [`InputId`].
+    pub inputs: [InputChannel; 2],
     pub sim: Option<Simulation>,
     pub outputs: Outputs,
+    /// [`Outputs::values`] of `outputs`, in the order of `outputs::COLUMNS`.
+    output_values: Vec<f64>,
     /// Last time a step completed, for fmi2GetRealStatus(fmi2LastSuccessfulTime).
     pub last_successful_time: f64,
+    /// Why the last fmi2DoStep returned fmi2Discard (repeated when a call is refused after it).
+    pub last_discard: Option<String>,
 }
 
 impl Instance {
     pub fn new(name: String, resources: Option<PathBuf>) -> Self {
-        let mut params = [0.0; N_REAL_PARAMS];
-        for v in vars::VARIABLES
-            .iter()
-            .filter(|v| v.causality == Causality::Parameter && v.var_type == VarType::Real)
-        {
-            params[(v.vr - vars::VR_MU) as usize] = v.start;
-        }
+        let outputs = Outputs::default();
         Instance {
             name,
             resources,
             model_state: ModelState::Instantiated,
-            start_time: 0.0,
-            stop_time: None,
-            params,
-            params_set: [false; N_REAL_PARAMS],
-            scene_file: String::new(),
-            scene_file_c: std::ffi::CString::default(),
+            setup: Setup::default(),
             time: 0.0,
-            x_in: InputChannel::default(),
-            theta_in: InputChannel::default(),
+            inputs: [InputChannel::default(); 2],
             sim: None,
-            outputs: Outputs::default(),
+            output_values: outputs.values(),
+            outputs,
             last_successful_time: 0.0,
+            last_discard: None,
         }
     }
 
@@ -117,50 +139,60 @@ impl Instance {
 
     /// Whether the master set the rtol parameter.
     pub fn rtol_was_set(&self) -> bool {
-        self.params_set[(vars::VR_RTOL - vars::VR_MU) as usize]
+        self.setup.params_set[Param::Rtol as usize]
     }
 
-    fn param_index(vr: u32) -> Option<usize> {
-        (vars::VR_MU..=vars::VR_RTOL)
-            .contains(&vr)
-            .then(|| (vr - vars::VR_MU) as usize)
+    /// The table entry of `vr` if it has type `t`.
+    fn variable(vr: u32, t: VarType) -> FmiResult<&'static Variable> {
+        vars::by_vr(vr).filter(|v| v.var_type == t).ok_or_else(|| {
+            let name = match t {
+                VarType::Real => "Real",
+                VarType::Integer => "Integer",
+                VarType::String => "String",
+            };
+            Failure::Error(format!("unknown {name} value reference {vr}"))
+        })
+    }
+
+    fn fixed_parameter_check(&self, var: &Variable) -> FmiResult {
+        if matches!(
+            self.model_state,
+            ModelState::Instantiated | ModelState::InitializationMode
+        ) {
+            Ok(())
+        } else {
+            err(format!(
+                "parameter {} is fixed and can only be set before fmi2ExitInitializationMode",
+                var.name
+            ))
+        }
+    }
+
+    /// The value of an output column.
+    fn column_value(&self, var: &Variable) -> FmiResult<f64> {
+        vars::column(var)
+            .and_then(|k| self.output_values.get(k).copied())
+            .ok_or_else(|| Failure::Fatal(format!("output {} has no column", var.name)))
     }
 
     pub fn set_real(&mut self, vr: u32, value: f64) -> FmiResult {
-        let Some(var) = vars::by_vr(vr).filter(|v| v.var_type == VarType::Real) else {
-            return err(format!("fmi2SetReal: unknown Real value reference {vr}"));
-        };
+        let var = Self::variable(vr, VarType::Real)?;
         if !value.is_finite() {
-            return err(format!("fmi2SetReal: {} = {value} is not finite", var.name));
+            return err(format!("{} = {value} is not finite", var.name));
         }
-        match var.causality {
-            Causality::Output => err(format!(
-                "fmi2SetReal: {} is an output and cannot be set",
-                var.name
-            )),
-            Causality::Parameter => {
-                if !matches!(
-                    self.model_state,
-                    ModelState::Instantiated | ModelState::InitializationMode
-                ) {
-                    return err(format!("fmi2SetReal: parameter {} is fixed and can only be set before fmi2ExitInitializationMode", var.name));
-                }
-                let i = Self::param_index(vr).expect("parameter VRs are contiguous");
-                self.params[i] = value;
-                self.params_set[i] = true;
+        match var.role {
+            Role::Output | Role::SceneFile => {
+                err(format!("{} is an output and cannot be set", var.name))
+            }
+            Role::Param(p) => {
+                self.fixed_parameter_check(var)?;
+                self.setup.params[p as usize] = value;
+                self.setup.params_set[p as usize] = true;
                 Ok(())
             }
-            Causality::Input => {
-                let ch = if vr == vars::VR_X_IN {
-                    &mut self.x_in
-                } else {
-                    &mut self.theta_in
-                };
+            Role::Input(i) => {
+                let ch = &mut self.inputs[i as usize];
                 ch.value = value;
-                if self.model_state != ModelState::StepComplete {
-                    // Before the first step the path starts where the master puts it.
-                    ch.position = value;
-                }
                 Ok(())
             }
         }
@@ -169,117 +201,102 @@ impl Instance {
     pub fn set_input_derivative(&mut self, vr: u32, order: i32, value: f64) -> FmiResult {
         if !(1..=2).contains(&order) {
             return err(format!(
-                "fmi2SetRealInputDerivatives: order {order} not supported (1 or 2)"
+                "derivative order {order} is not supported (1 or 2)"
             ));
         }
-        if !value.is_finite() {
-            return err("fmi2SetRealInputDerivatives: value is not finite");
-        }
-        let ch = match vr {
-            vars::VR_X_IN => &mut self.x_in,
-            vars::VR_THETA_IN => &mut self.theta_in,
-            _ => {
-                return err(format!(
-                    "fmi2SetRealInputDerivatives: value reference {vr} is not a Real input"
-                ))
-            }
+        let var = Self::variable(vr, VarType::Real)?;
+        let Role::Input(i) = var.role else {
+            return err(format!(
+                "{} (value reference {vr}) is not an input",
+                var.name
+            ));
         };
-        ch.derivative[(order - 1) as usize] = Some(value);
+        if !value.is_finite() {
+            return err(format!(
+                "derivative of order {order} of {} = {value} is not finite",
+                var.name
+            ));
+        }
+        self.inputs[i as usize].derivative[(order - 1) as usize] = Some(value);
         Ok(())
     }
 
     pub fn get_real(&self, vr: u32) -> FmiResult<f64> {
-        let o = &self.outputs;
-        let v = match vr {
-            vars::VR_X_IN => self.x_in.value,
-            vars::VR_THETA_IN => self.theta_in.value,
-            vars::VR_X_OUT => o.x_out,
-            vars::VR_THETA_OUT => o.theta_out,
-            vars::VR_V_OUT => o.v_out,
-            vars::VR_OMEGA_OUT => o.omega_out,
-            vars::VR_TIP_X..=vars::VR_TIP_Z => o.tip[(vr - vars::VR_TIP_X) as usize],
-            vars::VR_F_IN => o.f_in,
-            vars::VR_M_IN => o.m_in,
-            19..=21 => o.f_prox[(vr - vars::VR_F_PROX_X) as usize],
-            22..=24 => o.m_prox[(vr - vars::VR_M_PROX_X) as usize],
-            vars::VR_F_OUT => o.f_out,
-            26..=28 => o.f_platform[(vr - vars::VR_F_PLATFORM_X) as usize],
-            29..=31 => o.m_platform[(vr - vars::VR_M_PLATFORM_X) as usize],
-            32..=37 => o.f_cell[(vr - vars::VR_F_CELL_1) as usize],
-            vars::VR_MAX_CONTACT_FORCE => o.max_contact_force,
-            vars::VR_MAX_BENDING_STRESS => o.max_bending_stress,
-            vars::VR_FRICTION_ENERGY => o.friction_energy,
-            _ => match Self::param_index(vr) {
-                Some(i) => self.params[i],
-                None => return err(format!("fmi2GetReal: unknown Real value reference {vr}")),
-            },
+        let var = Self::variable(vr, VarType::Real)?;
+        let v = match var.role {
+            Role::Input(i) => self.inputs[i as usize].value,
+            Role::Output => self.column_value(var)?,
+            Role::Param(p) => self.setup.params[p as usize],
+            Role::SceneFile => return err(format!("{} is not a Real", var.name)),
         };
         if !v.is_finite() {
             // The chokepoint: nothing non-finite leaves the FMU.
-            return err(format!("fmi2GetReal: value reference {vr} is not finite"));
+            return err(format!("{} (value reference {vr}) is not finite", var.name));
         }
         Ok(v)
     }
 
     pub fn get_integer(&self, vr: u32) -> FmiResult<i32> {
-        match vr {
-            vars::VR_CONTACT_COUNT => Ok(self.outputs.contact_count as i32),
-            _ => err(format!(
-                "fmi2GetInteger: unknown Integer value reference {vr}"
-            )),
+        let var = Self::variable(vr, VarType::Integer)?;
+        let v = self.column_value(var)?;
+        if !(v.is_finite() && v.abs() <= i32::MAX as f64) {
+            return err(format!("{} = {v} is not an fmi2Integer", var.name));
+        }
+        Ok(v as i32)
+    }
+
+    pub fn get_string(&self, vr: u32) -> FmiResult<&str> {
+        let var = Self::variable(vr, VarType::String)?;
+        match var.role {
+            Role::SceneFile => Ok(&self.setup.scene_file),
+            _ => err(format!("{} has no String value", var.name)),
         }
     }
 
     pub fn set_string(&mut self, vr: u32, value: &str) -> FmiResult {
-        if vr != vars::VR_SCENE_FILE {
-            return err(format!(
-                "fmi2SetString: unknown String value reference {vr}"
-            ));
-        }
-        if !matches!(
-            self.model_state,
-            ModelState::Instantiated | ModelState::InitializationMode
-        ) {
-            return err("fmi2SetString: scene_file is a fixed parameter and can only be set before fmi2ExitInitializationMode");
-        }
-        self.scene_file = value.to_owned();
+        let var = Self::variable(vr, VarType::String)?;
+        self.fixed_parameter_check(var)?;
+        self.setup.scene_file = value.to_owned();
         Ok(())
     }
 
     /// Loads the scene, applies the parameters the master set, builds the simulation and brings
     /// it to static equilibrium (fmi2ExitInitializationMode).
     pub fn initialize(&mut self) -> FmiResult {
-        let scene = self.load_scene()?;
-        let mut scene = scene;
+        let mut scene = self.load_scene()?;
         self.apply_overrides(&mut scene)?;
         let valid = scene
             .validate()
             .map_err(|e| Failure::Error(format!("scene: {e}")))?;
+        let start = self.setup.start_time;
         let motion = StepMotion {
-            translation: super::input_motion::HermiteSegment::hold(self.start_time, 0.0),
-            rotation: super::input_motion::HermiteSegment::hold(self.start_time, 0.0),
+            translation: HermiteSegment::hold(start, 0.0),
+            rotation: HermiteSegment::hold(start, 0.0),
         };
         let mut sim = Simulation::with_motion(&valid, Box::new(motion))
             .map_err(|e| Failure::Error(e.to_string()))?;
-        self.time = self.start_time;
-        self.outputs = sim.outputs().map_err(|e| Failure::Error(e.to_string()))?;
-        self.outputs.time = self.time;
-        // The path starts at rest at zero (the initial placement); a non-zero x_in set during
-        // initialisation is reached smoothly over the first step.
-        for ch in [&mut self.x_in, &mut self.theta_in] {
-            ch.position = 0.0;
-            ch.velocity = 0.0;
+        self.time = start;
+        let mut outputs = sim.outputs().map_err(|e| Failure::Error(e.to_string()))?;
+        outputs.time = start;
+        self.set_outputs(outputs);
+        for ch in &mut self.inputs {
+            ch.start(start);
         }
         self.sim = Some(sim);
-        self.last_successful_time = self.time;
+        self.last_successful_time = start;
         Ok(())
     }
 
+    fn set_outputs(&mut self, outputs: Outputs) {
+        self.outputs = outputs;
+        self.output_values = outputs.values();
+    }
+
     fn load_scene(&self) -> FmiResult<Scene> {
-        let name = if self.scene_file.is_empty() {
+        let name = if self.setup.scene_file.is_empty() {
             "default_scene.json"
         } else {
-            self.scene_file.as_str()
+            self.setup.scene_file.as_str()
         };
         let path = PathBuf::from(name);
         let path = if path.is_absolute() {
@@ -287,14 +304,14 @@ impl Instance {
         } else {
             match &self.resources {
                 Some(r) => r.join(path),
-                None if self.scene_file.is_empty() => {
+                None if self.setup.scene_file.is_empty() => {
                     return Scene::from_json_str(crate::scene::DEFAULT_SCENE_JSON)
                         .map_err(|e| Failure::Error(format!("default scene: {e}")))
                 }
                 None => path,
             }
         };
-        if self.scene_file.is_empty() && !path.exists() {
+        if self.setup.scene_file.is_empty() && !path.exists() {
             // No resources folder given by the master: the default scene is compiled in.
             return Scene::from_json_str(crate::scene::DEFAULT_SCENE_JSON)
                 .map_err(|e| Failure::Error(format!("default scene: {e}")));
@@ -303,89 +320,27 @@ impl Instance {
             .map_err(|e| Failure::Error(format!("scene_file {}: {e}", path.display())))
     }
 
-    fn set_param(&self, vr: u32) -> Option<f64> {
-        let i = Self::param_index(vr)?;
-        self.params_set[i].then_some(self.params[i])
-    }
-
-    /// Applies every parameter the master set to the scene; an inapplicable one is an error.
+    /// Applies every parameter the master set to the scene, in table order; one that does not
+    /// apply to the scene is an error naming it.
     fn apply_overrides(&self, scene: &mut Scene) -> FmiResult {
-        use vars::*;
-        let name = |vr: u32| by_vr(vr).map_or("?", |v| v.name);
-        if let Some(v) = self.set_param(VR_MU) {
-            scene.contact.mu = v;
-        }
-        if let Some(v) = self.set_param(VR_C_V) {
-            scene.contact.c_v = v;
-        }
-        for vr in [VR_WALL_STIFFNESS, VR_WALL_DAMPING, VR_TUBE_INNER_RADIUS] {
-            if let Some(v) = self.set_param(vr) {
-                let Some(tube) = scene.tube.as_mut() else {
-                    return err(format!(
-                        "parameter {} does not apply: the scene has no tube",
-                        name(vr)
-                    ));
-                };
-                match vr {
-                    VR_WALL_STIFFNESS => tube.wall_stiffness = v,
-                    VR_WALL_DAMPING => tube.wall_damping = v,
-                    _ => tube.inner_radius = v,
-                }
-            }
-        }
-        if let Some(v) = self.set_param(VR_WIRE_DIAMETER) {
-            scene.wire.diameter = v;
-        }
-        for vr in [VR_E, VR_G, VR_DENSITY] {
-            if let Some(v) = self.set_param(vr) {
-                let w = &mut scene.wire;
-                if w.youngs_modulus.is_none() {
-                    return err(format!("parameter {} does not apply: the scene gives EA, EI, GJ and mass per length directly", name(vr)));
-                }
-                match vr {
-                    VR_E => w.youngs_modulus = Some(v),
-                    VR_G => w.shear_modulus = Some(v),
-                    _ => w.density = Some(v),
-                }
-            }
-        }
-        if let Some(v) = self.set_param(VR_ANISOTROPY_P) {
-            scene.wire.anisotropy_p = v;
-        }
-        if let Some(v) = self.set_param(VR_PRECURVATURE_RADIUS) {
-            scene.wire.precurvature_radius = (v != 0.0).then_some(v);
-        }
-        // The single-bend tube (line, arc, line).
-        let geometry = [
-            VR_BEND_RADIUS,
-            VR_BEND_ANGLE,
-            VR_ENTRY_LENGTH,
-            VR_EXIT_LENGTH,
-        ];
         let mut reshaped = false;
-        for vr in geometry {
-            let Some(v) = self.set_param(vr) else {
+        for v in vars::VARIABLES {
+            let Role::Param(p) = v.role else { continue };
+            if !self.setup.params_set[p as usize] {
                 continue;
-            };
-            let segs = scene.tube.as_mut().map(|t| &mut t.segments[..]);
-            let Some(
-                [SegmentSpec::Line { length: entry }, SegmentSpec::Arc { radius, angle, .. }, SegmentSpec::Line { length: exit }],
-            ) = segs
-            else {
-                return err(format!("parameter {} applies only to a single-bend tube (line, arc, line); this scene's tube is different", name(vr)));
-            };
-            match vr {
-                VR_BEND_RADIUS => *radius = v,
-                VR_BEND_ANGLE => *angle = v,
-                VR_ENTRY_LENGTH => *entry = v,
-                _ => *exit = v,
             }
-            reshaped = true;
+            apply_param(scene, p, self.setup.params[p as usize])
+                .map_err(|m| Failure::Error(format!("parameter {} {m}", v.name)))?;
+            reshaped |= matches!(
+                p,
+                Param::WireLength
+                    | Param::BendRadius
+                    | Param::BendAngle
+                    | Param::EntryLength
+                    | Param::ExitLength
+            );
         }
-        if let Some(v) = self.set_param(VR_WIRE_LENGTH) {
-            scene.wire.length = v;
-            reshaped = true;
-        } else if reshaped {
+        if reshaped && !self.setup.params_set[Param::WireLength as usize] {
             // The default rule: the tip 50 mm into the exit straight (§4.3.1).
             if let Some(
                 [SegmentSpec::Line { length: entry }, SegmentSpec::Arc { radius, angle, .. }, _],
@@ -399,234 +354,296 @@ impl Instance {
             scene.wire.element_lengths = None;
             scene.wire.elements = None;
         }
-        if let Some(k) = self.set_param(VR_SPRING_STIFFNESS) {
-            if k == 0.0 {
-                scene.tip.spring = None;
-            } else {
-                let ext = scene.tip.spring.map_or(0.0, |s| s.initial_extension);
-                scene.tip.spring = Some(TipSpringSpec {
-                    stiffness: k,
-                    initial_extension: ext,
-                });
-            }
-        }
-        if let Some(e) = self.set_param(VR_SPRING_EXTENSION) {
-            match scene.tip.spring.as_mut() {
-                Some(s) => s.initial_extension = e,
-                None => return err("parameter spring_extension does not apply: the scene has no tip spring (set spring_stiffness > 0)"),
-            }
-        }
-        if let Some(v) = self.set_param(VR_TIP_MASS) {
-            scene.tip.mass = v;
-        }
-        for (k, vr) in [VR_TIP_JX, VR_TIP_JY, VR_TIP_JZ].into_iter().enumerate() {
-            if let Some(v) = self.set_param(vr) {
-                scene.tip.inertia[k] = v;
-            }
-        }
-        if let Some(v) = self.set_param(VR_PLATFORM_A) {
-            scene.platform.a = v;
-        }
-        if let Some(v) = self.set_param(VR_PLATFORM_B) {
-            scene.platform.b = v;
-        }
-        if let Some(v) = self.set_param(VR_RTOL) {
-            scene.solver.rtol = v;
-        }
         Ok(())
     }
 
     /// fmi2DoStep: advances exactly to t + h with the engine's adaptive sub-steps.
     pub fn do_step(&mut self, t: f64, h: f64) -> FmiResult {
         if !(h > 0.0 && h.is_finite()) {
-            return err(format!(
-                "fmi2DoStep: communication step size {h} must be > 0"
-            ));
+            return err(format!("communication step size {h} must be > 0"));
         }
         let tol = 1e-9 * self.time.abs().max(1.0);
         if (t - self.time).abs() > tol {
             return err(format!(
-                "fmi2DoStep: communication point {t} does not match the instance's time {}",
+                "communication point {t} s does not match the instance's time {} s",
                 self.time
             ));
         }
         let Some(sim) = self.sim.as_mut() else {
             return Err(Failure::Fatal(
-                "fmi2DoStep: no simulation (instance not initialised)".into(),
+                "no simulation (instance not initialised)".into(),
             ));
         };
         let (t0, t1) = (self.time, self.time + h);
+        let [x, theta] = &self.inputs;
         let motion = StepMotion {
-            translation: self.x_in.segment(t0, h),
-            rotation: self.theta_in.segment(t0, h),
+            translation: x.segment(t0, h),
+            rotation: theta.segment(t0, h),
         };
         // The engine runs on its own clock from 0; the FMU's start time is an offset.
-        let offset = self.start_time;
-        let shifted = StepMotion {
-            translation: super::input_motion::HermiteSegment {
-                t0: motion.translation.t0 - offset,
-                ..motion.translation
-            },
-            rotation: super::input_motion::HermiteSegment {
-                t0: motion.rotation.t0 - offset,
-                ..motion.rotation
-            },
+        let offset = self.setup.start_time;
+        let shift = |s: HermiteSegment| HermiteSegment {
+            t0: s.t0 - offset,
+            ..s
         };
-        sim.set_motion(Box::new(shifted));
+        sim.set_motion(Box::new(StepMotion {
+            translation: shift(motion.translation),
+            rotation: shift(motion.rotation),
+        }));
         // A failed step leaves the instance exactly at the start of the step.
         let start = sim.snapshot();
-        if let Err(e) = sim.advance_to(t1 - offset) {
-            let _ = sim.restore(&start);
-            return Err(Failure::Discard(format!(
-                "step from t = {t0} s to {t1} s failed: {e}"
-            )));
-        }
-        let mut out = match sim.outputs() {
+        let result = sim
+            .advance_to(t1 - offset)
+            .map_err(|e| format!("step from t = {t0} s to {t1} s failed: {e}"))
+            .and_then(|()| {
+                sim.outputs()
+                    .map_err(|e| format!("outputs at t = {t1} s: {e}"))
+            });
+        let mut out = match result {
             Ok(o) => o,
-            Err(e) => {
+            Err(m) => {
                 let _ = sim.restore(&start);
-                return Err(Failure::Discard(format!("outputs at t = {t1} s: {e}")));
+                self.last_discard = Some(m.clone());
+                return Err(Failure::Discard(m));
             }
         };
         out.time = t1;
-        self.outputs = out;
-        self.x_in.advance(&motion.translation, t1);
-        self.theta_in.advance(&motion.rotation, t1);
+        self.set_outputs(out);
+        self.inputs[0].advance(&motion.translation, t1);
+        self.inputs[1].advance(&motion.rotation, t1);
         self.time = t1;
         self.last_successful_time = t1;
+        self.last_discard = None;
         Ok(())
     }
 
-    /// The restorable part of the instance.
+    /// The restorable part of the instance (fmi2GetFMUstate).
     pub fn save(&self) -> InstanceState {
         InstanceState {
             model_state: self.model_state,
             time: self.time,
-            x_in: self.x_in,
-            theta_in: self.theta_in,
+            last_successful_time: self.last_successful_time,
+            inputs: self.inputs,
             outputs: self.outputs,
+            setup: self.setup.clone(),
             snapshot: self.sim.as_ref().map(|s| s.snapshot()),
         }
     }
 
+    /// fmi2SetFMUstate. A state that holds a simulation is restored into this instance's
+    /// simulation when both were set up alike; otherwise (a freshly instantiated instance, or other
+    /// parameters) the simulation of the saved setup is built first, from this instance's
+    /// resources, and the snapshot restored into it.
     pub fn restore(&mut self, st: &InstanceState) -> FmiResult {
-        match (&mut self.sim, &st.snapshot) {
-            (Some(sim), Some(snap)) => sim.restore(snap).map_err(|e| Failure::Error(e.to_string()))?,
-            (None, Some(_)) => return err("fmi2SetFMUstate: the state holds a simulation but this instance is not initialised"),
-            _ => {}
+        match &st.snapshot {
+            Some(snap) => {
+                if self.sim.is_none() || self.setup != st.setup {
+                    self.setup = st.setup.clone();
+                    self.sim = None;
+                    self.initialize().map_err(|e| {
+                        Failure::Error(format!(
+                            "the state's simulation cannot be rebuilt here: {}",
+                            e.message()
+                        ))
+                    })?;
+                }
+                let sim = self.sim.as_mut().expect("initialised above");
+                sim.restore(snap)
+                    .map_err(|e| Failure::Error(e.to_string()))?;
+            }
+            None => {
+                self.setup = st.setup.clone();
+                self.sim = None;
+            }
         }
         self.model_state = st.model_state;
         self.time = st.time;
-        self.x_in = st.x_in;
-        self.theta_in = st.theta_in;
-        self.outputs = st.outputs;
-        self.last_successful_time = st.time;
+        self.last_successful_time = st.last_successful_time;
+        self.inputs = st.inputs;
+        self.set_outputs(st.outputs);
+        self.last_discard = None;
         Ok(())
     }
 }
 
+/// Sets parameter `p` to `v` in the scene; Err(why) when it does not apply to the scene.
+fn apply_param(scene: &mut Scene, p: Param, v: f64) -> Result<(), &'static str> {
+    use Param::*;
+    const NO_TUBE: &str = "does not apply: the scene has no tube";
+    match p {
+        Mu => scene.contact.mu = v,
+        CV => scene.contact.c_v = v,
+        WallStiffness => scene.tube.as_mut().ok_or(NO_TUBE)?.wall_stiffness = v,
+        WallDamping => scene.tube.as_mut().ok_or(NO_TUBE)?.wall_damping = v,
+        TubeInnerRadius => scene.tube.as_mut().ok_or(NO_TUBE)?.inner_radius = v,
+        WireDiameter => scene.wire.diameter = v,
+        WireLength => scene.wire.length = v,
+        YoungsModulus | ShearModulus | Density => {
+            let w = &mut scene.wire;
+            if w.youngs_modulus.is_none() {
+                return Err(
+                    "does not apply: the scene gives EA, EI, GJ and mass per length directly",
+                );
+            }
+            let field = match p {
+                YoungsModulus => &mut w.youngs_modulus,
+                ShearModulus => &mut w.shear_modulus,
+                _ => &mut w.density,
+            };
+            *field = Some(v);
+        }
+        AnisotropyP => scene.wire.anisotropy_p = v,
+        PrecurvatureRadius => scene.wire.precurvature_radius = (v != 0.0).then_some(v),
+        BendRadius | BendAngle | EntryLength | ExitLength => {
+            let segs = scene.tube.as_mut().map(|t| &mut t.segments[..]);
+            let Some(
+                [SegmentSpec::Line { length: entry }, SegmentSpec::Arc { radius, angle, .. }, SegmentSpec::Line { length: exit }],
+            ) = segs
+            else {
+                return Err("applies only to a single-bend tube (line, arc, line); this scene's tube is different");
+            };
+            *match p {
+                BendRadius => radius,
+                BendAngle => angle,
+                EntryLength => entry,
+                _ => exit,
+            } = v;
+        }
+        SpringStiffness => {
+            scene.tip.spring = (v != 0.0).then(|| TipSpringSpec {
+                stiffness: v,
+                initial_extension: scene.tip.spring.map_or(0.0, |s| s.initial_extension),
+            });
+        }
+        SpringExtension => {
+            scene
+                .tip
+                .spring
+                .as_mut()
+                .ok_or("does not apply: the scene has no tip spring (set spring_stiffness > 0)")?
+                .initial_extension = v
+        }
+        TipMass => scene.tip.mass = v,
+        TipJx => scene.tip.inertia[0] = v,
+        TipJy => scene.tip.inertia[1] = v,
+        TipJz => scene.tip.inertia[2] = v,
+        PlatformA => scene.platform.a = v,
+        PlatformB => scene.platform.b = v,
+        Rtol => scene.solver.rtol = v,
+    }
+    Ok(())
+}
+
 const STATE_MAGIC: &[u8; 4] = b"IITF";
-/// Version of the serialized FMU state layout.
-pub const STATE_VERSION: u32 = 2;
-/// f64 values per input channel in the serialized state.
-const CHANNEL_VALUES: usize = 9;
+/// Version of the serialized FMU state layout ([`StateData`]).
+pub const STATE_VERSION: u32 = 3;
+
+/// The serde form of an [`InstanceState`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct StateData {
+    model_state: ModelState,
+    time: f64,
+    last_successful_time: f64,
+    inputs: [InputChannel; 2],
+    /// [`Outputs::values`], in the order of `outputs::COLUMNS`.
+    outputs: Vec<f64>,
+    setup: Setup,
+    snapshot: Option<SnapshotData>,
+}
 
 impl InstanceState {
-    /// Serialises: magic, version, model state, instance data (f64), then the engine snapshot.
+    /// The serialized FMU state (layout in the module doc).
     pub fn to_bytes(&self) -> Vec<u8> {
+        let data = StateData {
+            model_state: self.model_state,
+            time: self.time,
+            last_successful_time: self.last_successful_time,
+            inputs: self.inputs,
+            outputs: self.outputs.values(),
+            setup: self.setup.clone(),
+            snapshot: self.snapshot.as_ref().map(SnapshotData::from),
+        };
         let mut out = Vec::new();
         out.extend_from_slice(STATE_MAGIC);
         out.extend_from_slice(&STATE_VERSION.to_le_bytes());
-        out.extend_from_slice(&(self.model_state as u32).to_le_bytes());
-        let mut f = vec![self.time];
-        for ch in [&self.x_in, &self.theta_in] {
-            let (pt, pv) = ch.previous.unwrap_or((f64::NAN, f64::NAN));
-            let (qt, qv) = ch.before_previous.unwrap_or((f64::NAN, f64::NAN));
-            f.extend([
-                ch.value,
-                pt,
-                pv,
-                qt,
-                qv,
-                ch.derivative[0].unwrap_or(f64::NAN),
-                ch.derivative[1].unwrap_or(f64::NAN),
-                ch.position,
-                ch.velocity,
-            ]);
-        }
-        f.extend(self.outputs.values());
-        out.extend_from_slice(&(f.len() as u32).to_le_bytes());
-        for x in f {
-            out.extend_from_slice(&x.to_le_bytes());
-        }
-        if let Some(s) = &self.snapshot {
-            out.extend(s.to_bytes());
-        }
+        let mut out = postcard::to_extend(&data, out).expect("writing to a Vec cannot fail");
+        let crc = crc32fast::hash(&out);
+        out.extend_from_slice(&crc.to_le_bytes());
         out
     }
 
+    /// Inverse of [`InstanceState::to_bytes`]. The bytes come from the host: anything but a state
+    /// this FMU wrote (wrong magic, version or checksum, truncated, malformed or inconsistent
+    /// contents) is an error with the reason.
     pub fn from_bytes(b: &[u8]) -> Result<InstanceState, String> {
-        if b.len() < 16 || &b[0..4] != STATE_MAGIC {
+        if b.len() < 12 || &b[0..4] != STATE_MAGIC {
             return Err("not an InstrumentInTube FMU state (bad magic)".into());
         }
-        let word = |k: usize| u32::from_le_bytes(b[4 + 4 * k..8 + 4 * k].try_into().unwrap());
-        if word(0) != STATE_VERSION {
+        let version = u32::from_le_bytes([b[4], b[5], b[6], b[7]]);
+        if version != STATE_VERSION {
             return Err(format!(
-                "serialized FMU state version {}, this FMU reads version {STATE_VERSION}",
-                word(0)
+                "serialized FMU state version {version}, this FMU reads version {STATE_VERSION}"
             ));
         }
-        let model_state = match word(1) {
-            1 => ModelState::Instantiated,
-            2 => ModelState::InitializationMode,
-            4 => ModelState::StepComplete,
-            8 => ModelState::StepFailed,
-            16 => ModelState::Terminated,
-            32 => ModelState::Error,
-            s => {
-                return Err(format!(
-                    "serialized FMU state has an invalid model state {s}"
-                ))
-            }
-        };
-        let nf = word(2) as usize;
-        let end = 16 + 8 * nf;
-        if b.len() < end {
-            return Err("serialized FMU state is truncated".into());
+        let (body, crc) = b.split_at(b.len() - 4);
+        if crc32fast::hash(body).to_le_bytes() != crc {
+            return Err("serialized FMU state is corrupt or truncated (checksum mismatch)".into());
         }
-        let f: Vec<f64> = b[16..end]
-            .chunks_exact(8)
-            .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
-            .collect();
-        let n_out = crate::outputs::COLUMNS.len();
-        if nf != 1 + 2 * CHANNEL_VALUES + n_out {
+        let (d, rest) = postcard::take_from_bytes::<StateData>(&body[8..])
+            .map_err(|e| format!("malformed FMU state: {e}"))?;
+        if !rest.is_empty() {
             return Err(format!(
-                "serialized FMU state has {nf} values, expected {}",
-                1 + 2 * CHANNEL_VALUES + n_out
+                "malformed FMU state: {} trailing bytes",
+                rest.len()
             ));
         }
-        let opt = |x: f64| (!x.is_nan()).then_some(x);
-        let ch = |k: usize| InputChannel {
-            value: f[k],
-            previous: (!f[k + 1].is_nan()).then_some((f[k + 1], f[k + 2])),
-            before_previous: (!f[k + 3].is_nan()).then_some((f[k + 3], f[k + 4])),
-            derivative: [opt(f[k + 5]), opt(f[k + 6])],
-            position: f[k + 7],
-            velocity: f[k + 8],
-        };
-        let outputs = Outputs::from_values(&f[1 + 2 * CHANNEL_VALUES..])
-            .ok_or("serialized outputs are malformed")?;
-        let snapshot = if b.len() > end {
-            Some(Snapshot::from_bytes(&b[end..])?)
-        } else {
-            None
-        };
+        if d.model_state == ModelState::Fatal {
+            return Err("serialized FMU state is in the fatal state".into());
+        }
+        let s = &d.setup;
+        if s.params.len() != N_PARAMS || s.params_set.len() != N_PARAMS {
+            return Err(format!(
+                "serialized FMU state has {} parameters, this FMU has {N_PARAMS}",
+                s.params.len()
+            ));
+        }
+        let channel_values = d.inputs.iter().flat_map(|c| c.values());
+        let finite = [d.time, d.last_successful_time, s.start_time]
+            .into_iter()
+            .chain(s.stop_time)
+            .chain(s.params.iter().copied())
+            .chain(d.outputs.iter().copied())
+            .chain(channel_values)
+            .all(f64::is_finite);
+        if !finite {
+            return Err("serialized FMU state holds a non-finite value".into());
+        }
+        let outputs = Outputs::from_values(&d.outputs).ok_or_else(|| {
+            format!(
+                "serialized FMU state has {} outputs, this FMU has {}",
+                d.outputs.len(),
+                COLUMNS.len()
+            )
+        })?;
+        let snapshot = d.snapshot.map(Snapshot::try_from).transpose()?;
+        if snapshot.is_none()
+            && !matches!(
+                d.model_state,
+                ModelState::Instantiated | ModelState::InitializationMode | ModelState::Error
+            )
+        {
+            return Err(format!(
+                "serialized FMU state in state {} holds no simulation",
+                d.model_state.name()
+            ));
+        }
         Ok(InstanceState {
-            model_state,
-            time: f[0],
-            x_in: ch(1),
-            theta_in: ch(1 + CHANNEL_VALUES),
+            model_state: d.model_state,
+            time: d.time,
+            last_successful_time: d.last_successful_time,
+            inputs: d.inputs,
             outputs,
+            setup: d.setup,
             snapshot,
         })
     }

@@ -2,23 +2,30 @@
 //! function, exported with the C types of `fmi-sys` (each signature is checked at compile time
 //! against its `fmi2…TYPE` alias).
 //!
-//! The layer is thin, after the Reference FMUs: every body runs inside `catch_unwind` (a panic
-//! becomes fmi2Fatal with a log message and never crosses the C boundary); every pointer is
-//! null-checked before a slice or `CStr` is built; each function has a mask of the states it is
-//! allowed in; an Error moves the instance to the Error state (only get, reset and free remain) and
-//! a Fatal makes it unusable; the instance is owned through `Box::into_raw` at instantiate and
-//! `Box::from_raw` exactly once at free. No global state: instances are independent.
+//! The layer is thin, after the Reference FMUs and rustls-ffi: every body runs inside
+//! `catch_unwind` (a panic becomes fmi2Fatal with a log message and never crosses the C boundary);
+//! every pointer is null-checked before a slice, a `CStr` or a reference is built from it; whether a
+//! call is allowed in the current state is decided by one table ([`states::Func`]); an Error moves
+//! the instance to the Error state (only get, reset and free remain) and a Fatal makes it
+//! unusable; the instance is owned through `Box::into_raw` at instantiate and `Box::from_raw`
+//! exactly once at free, an FMU state likewise at get/deserialize and free. No global state:
+//! instances are independent.
+//!
+//! Messages: every message names the function once (`fmi2DoStep: step from t = …`). The reasons
+//! of fmi2Discard, fmi2Error and fmi2Fatal are sent to the logger even with logging off, under
+//! `logStatusDiscard`, `logStatusError` and `logStatusFatal`, unless the master switches those
+//! categories off explicitly with fmi2SetDebugLogging; every other message only with logging on
+//! and its category (or `logAll`) enabled.
 
 pub mod input_motion;
 pub mod instance;
 pub mod model_description;
+pub mod states;
 pub mod variables;
 
 use fmi_sys::fmi2::*;
-use instance::{
-    Failure, FmiResult, Instance, InstanceState, ModelState, ERROR, INIT, INSTANTIATED,
-    STEP_COMPLETE, STEP_FAILED, TERMINATED,
-};
+use instance::{Failure, FmiResult, Instance, InstanceState};
+pub use states::{Func, LogCategory, ModelState};
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
@@ -28,144 +35,228 @@ const DISCARD: fmi2Status = fmi2Status_fmi2Discard;
 const ERR: fmi2Status = fmi2Status_fmi2Error;
 const FATAL: fmi2Status = fmi2Status_fmi2Fatal;
 
-/// Log categories of the modelDescription, in order.
-pub const LOG_CATEGORIES: [&str; 4] = ["logEvents", "logStatusWarning", "logStatusError", "logAll"];
-
 /// What the host gave us, and the instance.
 struct Component {
     logger: fmi2CallbackLogger,
     env: fmi2ComponentEnvironment,
     name_c: CString,
     logging_on: bool,
-    categories: [bool; 4],
+    /// Enabled log categories, indexed by [`LogCategory`].
+    categories: [bool; LogCategory::ALL.len()],
+    /// Storage of the strings returned by the last fmi2GetString (valid until the next call).
+    strings: Vec<CString>,
     inst: Instance,
 }
 
+/// Sends one message through the host's logger. The text is pre-formatted: '%' is escaped because
+/// the logger treats it as a printf format, and a NUL would cut it short.
+fn send(
+    logger: fmi2CallbackLogger,
+    env: fmi2ComponentEnvironment,
+    name: &CStr,
+    status: fmi2Status,
+    category: LogCategory,
+    msg: &str,
+) {
+    let Some(logger) = logger else { return };
+    let text = CString::new(msg.replace('%', "%%").replace('\0', " ")).unwrap_or_default();
+    let cat = CString::new(category.name()).unwrap_or_default();
+    // SAFETY: `logger` is the host's callback, which the standard requires to stay valid for the
+    // instance's life; every pointer passed is a NUL-terminated string alive for the call, and the
+    // `...` arguments are empty because the text has no conversion left ('%' escaped).
+    unsafe { logger(env, name.as_ptr(), status, cat.as_ptr(), text.as_ptr()) };
+}
+
 impl Component {
-    /// Logs through the host's logger if logging is on and the category enabled. The message is
-    /// pre-formatted; '%' is escaped because the logger treats it as a printf format.
-    fn log(&self, status: fmi2Status, category: usize, msg: &str) {
-        // Errors are reported unless the master switched logStatusError off explicitly (as in
-        // the Reference FMUs); everything else only with logging on and the category enabled.
-        let enabled = if category == 2 {
-            self.categories[2]
+    /// Whether a message of `category` is sent.
+    fn enabled(&self, category: LogCategory) -> bool {
+        if category.reports_failure() {
+            self.categories[category as usize]
         } else {
-            self.logging_on && (self.categories[category] || self.categories[3])
-        };
-        let Some(logger) = self.logger else { return };
-        if !enabled {
-            return;
-        }
-        let text = CString::new(msg.replace('%', "%%").replace('\0', " ")).unwrap_or_default();
-        let cat = CString::new(LOG_CATEGORIES[category]).unwrap_or_default();
-        // SAFETY: the host promised a valid logger; all strings are NUL-terminated and live.
-        unsafe {
-            logger(
-                self.env,
-                self.name_c.as_ptr(),
-                status,
-                cat.as_ptr(),
-                text.as_ptr(),
-            )
-        };
-    }
-
-    /// Maps an engine result onto a status, logging and escalating.
-    fn finish(&mut self, func: &str, r: FmiResult) -> fmi2Status {
-        match r {
-            Ok(()) => OK,
-            Err(Failure::Discard(m)) => {
-                self.log(DISCARD, 1, &format!("{func}: {m}"));
-                self.inst.model_state = ModelState::StepFailed;
-                DISCARD
-            }
-            Err(Failure::Error(m)) => {
-                self.log(ERR, 2, &format!("{func}: {m}"));
-                self.inst.model_state = ModelState::Error;
-                ERR
-            }
-            Err(Failure::Fatal(m)) => {
-                self.log(FATAL, 2, &format!("{func}: {m}"));
-                self.inst.model_state = ModelState::Fatal;
-                FATAL
-            }
+            self.logging_on
+                && (self.categories[category as usize]
+                    || self.categories[LogCategory::All as usize])
         }
     }
 
-    /// Checks that `func` is allowed in the current state.
-    fn allowed(&mut self, func: &str, mask: u32) -> bool {
+    fn log(&self, status: fmi2Status, category: LogCategory, msg: &str) {
+        if self.enabled(category) {
+            send(self.logger, self.env, &self.name_c, status, category, msg);
+        }
+    }
+
+    /// Maps a result onto a status: logs the reason under `func`'s name, and moves the state.
+    fn finish(&mut self, func: Func, r: FmiResult) -> fmi2Status {
+        let (status, category, state) = match &r {
+            Ok(()) => return OK,
+            Err(Failure::Discard(_)) => {
+                (DISCARD, LogCategory::StatusDiscard, ModelState::StepFailed)
+            }
+            Err(Failure::Error(_)) => (ERR, LogCategory::StatusError, ModelState::Error),
+            Err(Failure::Fatal(_)) => (FATAL, LogCategory::StatusFatal, ModelState::Fatal),
+        };
+        let msg = r.err().map(|f| f.message().to_owned()).unwrap_or_default();
+        self.log(status, category, &format!("{}: {msg}", func.name));
+        if self.inst.model_state != ModelState::Fatal {
+            self.inst.model_state = state;
+        }
+        status
+    }
+
+    fn error(&mut self, func: Func, msg: impl Into<String>) -> fmi2Status {
+        self.finish(func, Err(Failure::Error(msg.into())))
+    }
+
+    /// Checks that `func` is allowed in the current state; a refused call is an error.
+    fn allowed(&mut self, func: Func) -> bool {
         let st = self.inst.model_state;
-        if st as u32 & mask != 0 {
+        if func.allows(st) {
             return true;
         }
-        let msg = format!("{func} must not be called in state {st:?}");
-        self.log(ERR, 2, &msg);
-        if st != ModelState::Fatal {
-            self.inst.model_state = ModelState::Error;
+        let mut msg = format!("must not be called in state {}", st.name());
+        if let (ModelState::StepFailed, Some(why)) = (st, &self.inst.last_discard) {
+            msg.push_str(&format!(
+                " (the last fmi2DoStep returned fmi2Discard: {why}; get the outputs, fmi2SetFMUstate, fmi2Terminate or fmi2Reset)"
+            ));
         }
+        if st == ModelState::Fatal {
+            self.log(
+                FATAL,
+                LogCategory::StatusFatal,
+                &format!("{}: {msg}", func.name),
+            );
+            return false;
+        }
+        self.error(func, msg);
         false
     }
 }
 
-/// Runs `f` on the component behind `c`, catching panics; null `c` is an error without a log.
-fn with_component(
+/// The message of a caught panic.
+fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
+}
+
+/// Runs `f` on the component behind `c` if `func` is allowed in its state, catching panics; a null
+/// `c` is an error without a log (there is no logger to reach).
+///
+/// # Safety
+/// `c` is null or a component returned by [`fmi2Instantiate`] and not yet freed, not used by
+/// another thread during the call (FMI 2.0 §2.1.5).
+unsafe fn with_component(
     c: fmi2Component,
-    func: &str,
-    mask: u32,
+    func: Func,
     f: impl FnOnce(&mut Component) -> fmi2Status,
 ) -> fmi2Status {
     if c.is_null() {
         return ERR;
     }
-    // SAFETY: non-null components come from fmi2Instantiate (Box::into_raw) and live until free.
+    // SAFETY: non-null components come from fmi2Instantiate (Box::into_raw of a Component) and
+    // live until fmi2FreeInstance; the caller guarantees exclusive use for the call.
     let comp = unsafe { &mut *(c as *mut Component) };
     let result = catch_unwind(AssertUnwindSafe(|| {
-        if !comp.allowed(func, mask) {
+        if !comp.allowed(func) {
             return ERR;
         }
         f(comp)
     }));
-    match result {
-        Ok(s) => s,
-        Err(p) => {
-            let what = p
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| p.downcast_ref::<String>().cloned())
-                .unwrap_or_default();
-            comp.inst.model_state = ModelState::Fatal;
-            comp.log(FATAL, 2, &format!("{func}: internal error (panic: {what})"));
-            FATAL
-        }
-    }
+    result.unwrap_or_else(|p| {
+        comp.inst.model_state = ModelState::Fatal;
+        comp.log(
+            FATAL,
+            LogCategory::StatusFatal,
+            &format!(
+                "{}: internal error (panic: {})",
+                func.name,
+                panic_message(&*p)
+            ),
+        );
+        FATAL
+    })
 }
 
-/// Slice from a pointer and length; None if the pointer is null while the length is not zero.
+/// A slice from a C array; None if the pointer is null while the length is not zero.
+///
+/// # Safety
+/// A non-null `p` points to `n` initialised values that outlive `'a` and are not written meanwhile.
 unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
     if n == 0 {
         Some(&[])
     } else if p.is_null() {
         None
     } else {
-        Some(std::slice::from_raw_parts(p, n))
+        // SAFETY: non-null, and the caller guarantees n readable values.
+        Some(unsafe { std::slice::from_raw_parts(p, n) })
     }
 }
 
+/// A mutable slice from a C array; None if the pointer is null while the length is not zero.
+///
+/// # Safety
+/// A non-null `p` points to `n` writable values that outlive `'a` and are not aliased meanwhile.
 unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
     if n == 0 {
         Some(&mut [])
     } else if p.is_null() {
         None
     } else {
-        Some(std::slice::from_raw_parts_mut(p, n))
+        // SAFETY: non-null, and the caller guarantees n writable, unaliased values.
+        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
     }
 }
 
+/// A UTF-8 C string; None if null or not UTF-8.
+///
+/// # Safety
+/// A non-null `p` points to a NUL-terminated string that outlives `'a`.
 unsafe fn str_arg<'a>(p: fmi2String) -> Option<&'a str> {
     if p.is_null() {
         None
     } else {
-        CStr::from_ptr(p).to_str().ok()
+        // SAFETY: non-null and NUL-terminated by the caller's guarantee.
+        unsafe { CStr::from_ptr(p) }.to_str().ok()
+    }
+}
+
+/// Writes through an out-parameter; false if it is null.
+///
+/// # Safety
+/// A non-null `p` points to writable storage for a `T` (the previous value is not dropped).
+unsafe fn write_out<T>(p: *mut T, v: T) -> bool {
+    if p.is_null() {
+        return false;
+    }
+    // SAFETY: non-null and writable by the caller's guarantee; `T` is a plain C value.
+    unsafe { p.write(v) };
+    true
+}
+
+/// The FMU state behind a handle; None if null.
+///
+/// # Safety
+/// A non-null `s` was returned by fmi2GetFMUstate or fmi2DeSerializeFMUstate of this FMU and not
+/// yet freed.
+unsafe fn state_ref<'a>(s: fmi2FMUstate) -> Option<&'a mut InstanceState> {
+    // SAFETY: such handles are Box::into_raw of an InstanceState, alive until fmi2FreeFMUstate.
+    unsafe { (s as *mut InstanceState).as_mut() }
+}
+
+/// Hands an FMU state to the host: into `*out` if that already holds one of ours (overwritten in
+/// place), else as a new `Box::into_raw` handle.
+///
+/// # Safety
+/// `out` is non-null and writable; `*out` is null or a live handle of this FMU.
+unsafe fn hand_out_state(out: *mut fmi2FMUstate, st: InstanceState) {
+    // SAFETY: `out` is non-null and readable/writable (caller).
+    let handle = unsafe { *out };
+    // SAFETY: a non-null `*out` is a live handle of this FMU (caller).
+    match unsafe { state_ref(handle) } {
+        Some(old) => *old = st,
+        // SAFETY: `out` is writable (caller); the new handle is freed by fmi2FreeFMUstate.
+        None => unsafe { *out = Box::into_raw(Box::new(st)) as fmi2FMUstate },
     }
 }
 
@@ -227,11 +318,8 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
     fmi2Version.as_ptr() as *const c_char
 }
 
-const ALL_BUT_FATAL: u32 = INSTANTIATED | INIT | STEP_COMPLETE | STEP_FAILED | TERMINATED | ERROR;
-const AFTER_INIT: u32 = INIT | STEP_COMPLETE | STEP_FAILED | TERMINATED | ERROR;
-
 /// # Safety
-/// `categories` must point to `n` C strings (or be null with n = 0).
+/// `c` is a live component; `categories` points to `n` C strings (or is null with n = 0).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetDebugLogging(
     c: fmi2Component,
@@ -239,37 +327,31 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     n: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
-    with_component(c, "fmi2SetDebugLogging", ALL_BUT_FATAL, |comp| {
+    let func = Func::SET_DEBUG_LOGGING;
+    let body = |comp: &mut Component| {
         comp.logging_on = logging_on != 0;
-        let Some(cats) = slice(categories, n) else {
-            return comp.finish(
-                "fmi2SetDebugLogging",
-                Err(Failure::Error("categories is null".into())),
-            );
+        // SAFETY: `categories` holds n C strings (caller).
+        let Some(cats) = (unsafe { slice(categories, n) }) else {
+            return comp.error(func, "categories is null");
         };
         if cats.is_empty() {
-            comp.categories = [comp.logging_on; 4];
+            comp.categories = [comp.logging_on; LogCategory::ALL.len()];
             return OK;
         }
         for &cat in cats {
-            let Some(name) = str_arg(cat) else {
-                return comp.finish(
-                    "fmi2SetDebugLogging",
-                    Err(Failure::Error("a category is null".into())),
-                );
+            // SAFETY: each entry is a NUL-terminated string (caller).
+            let Some(name) = (unsafe { str_arg(cat) }) else {
+                return comp.error(func, "a category is null or not UTF-8");
             };
-            match LOG_CATEGORIES.iter().position(|c| *c == name) {
-                Some(k) => comp.categories[k] = comp.logging_on,
-                None => {
-                    return comp.finish(
-                        "fmi2SetDebugLogging",
-                        Err(Failure::Error(format!("unknown log category {name}"))),
-                    )
-                }
+            match LogCategory::from_name(name) {
+                Some(k) => comp.categories[k as usize] = comp.logging_on,
+                None => return comp.error(func, format!("unknown log category {name}")),
             }
         }
         OK
-    })
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, func, body) }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -277,7 +359,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 // ---------------------------------------------------------------------------------------------
 
 /// # Safety
-/// Strings must be NUL-terminated; `functions` must point to valid callbacks.
+/// Strings are null or NUL-terminated; `functions` is null or points to valid callbacks.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Instantiate(
     instance_name: fmi2String,
@@ -288,74 +370,86 @@ pub unsafe extern "C" fn fmi2Instantiate(
     _visible: fmi2Boolean,
     logging_on: fmi2Boolean,
 ) -> fmi2Component {
+    let func = Func::INSTANTIATE;
     let r = catch_unwind(AssertUnwindSafe(|| {
-        let callbacks = if functions.is_null() {
-            None
-        } else {
-            Some(*functions)
-        };
+        // SAFETY: a non-null `functions` points to a valid struct (caller); it is copied.
+        let callbacks = unsafe { functions.as_ref() }.copied();
         let logger = callbacks.and_then(|f| f.logger);
         let env = callbacks.map_or(std::ptr::null_mut(), |f| f.componentEnvironment);
-        let name = str_arg(instance_name).unwrap_or("");
-        let name_c = CString::new(name).unwrap_or_default();
+        // SAFETY: the strings are null or NUL-terminated (caller).
+        let (name, guid, resources) = unsafe {
+            (
+                str_arg(instance_name),
+                str_arg(guid),
+                str_arg(resource_location),
+            )
+        };
+        let name_c = CString::new(name.unwrap_or("")).unwrap_or_default();
         let early_error = |msg: &str| {
-            if let Some(l) = logger {
-                let text = CString::new(msg.replace('%', "%%")).unwrap_or_default();
-                let cat = CString::new("logStatusError").unwrap_or_default();
-                l(env, name_c.as_ptr(), ERR, cat.as_ptr(), text.as_ptr());
-            }
+            let text = format!("{}: {msg}", func.name);
+            send(logger, env, &name_c, ERR, LogCategory::StatusError, &text);
             std::ptr::null_mut::<c_void>()
         };
-        if instance_name.is_null() || name.is_empty() {
-            return early_error("fmi2Instantiate: instanceName must be a non-empty string");
-        }
-        if functions.is_null() {
-            return early_error("fmi2Instantiate: functions is null");
+        let Some(name) = name.filter(|n| !n.is_empty()) else {
+            return early_error("instanceName must be a non-empty UTF-8 string");
+        };
+        if callbacks.is_none() {
+            return early_error("functions is null");
         }
         if fmu_type != fmi2Type_fmi2CoSimulation {
-            return early_error("fmi2Instantiate: InstrumentInTube supports Co-Simulation only");
+            return early_error("InstrumentInTube supports Co-Simulation only");
         }
-        match str_arg(guid) {
+        match guid {
             Some(g) if g == model_description::GUID => {}
             Some(g) => {
                 return early_error(&format!(
-                    "fmi2Instantiate: wrong GUID {g}, expected {}",
+                    "wrong GUID {g}, expected {}",
                     model_description::GUID
                 ))
             }
-            None => return early_error("fmi2Instantiate: GUID is null"),
+            None => return early_error("GUID is null"),
         }
-        let resources = str_arg(resource_location)
-            .filter(|s| !s.is_empty())
-            .and_then(resource_path);
+        let resources = resources.filter(|s| !s.is_empty()).and_then(resource_path);
+        let on = logging_on != 0;
+        let mut categories = [on; LogCategory::ALL.len()];
+        for c in LogCategory::ALL.into_iter().filter(|c| c.reports_failure()) {
+            categories[c as usize] = true;
+        }
         let comp = Box::new(Component {
             logger,
             env,
             name_c: name_c.clone(),
-            logging_on: logging_on != 0,
-            categories: [logging_on != 0, logging_on != 0, true, logging_on != 0],
+            logging_on: on,
+            categories,
+            strings: Vec::new(),
             inst: Instance::new(name.to_owned(), resources),
         });
+        let where_ = comp
+            .inst
+            .resources
+            .as_ref()
+            .map_or("none given".to_owned(), |p| p.display().to_string());
         comp.log(
             OK,
-            0,
-            &format!("fmi2Instantiate: resources {:?}", comp.inst.resources),
+            LogCategory::Events,
+            &format!("{}: resources {where_}", func.name),
         );
+        // Ownership passes to the host until fmi2FreeInstance.
         Box::into_raw(comp) as fmi2Component
     }));
     r.unwrap_or(std::ptr::null_mut())
 }
 
 /// # Safety
-/// `c` must come from fmi2Instantiate and not have been freed.
+/// `c` is null or a component from fmi2Instantiate that has not been freed.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     if c.is_null() {
         return;
     }
     let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: created by Box::into_raw in fmi2Instantiate; freed exactly once here.
-        drop(Box::from_raw(c as *mut Component));
+        // SAFETY: created by Box::into_raw in fmi2Instantiate; the host frees it exactly once.
+        drop(unsafe { Box::from_raw(c as *mut Component) });
     }));
 }
 
@@ -364,7 +458,7 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
 // ---------------------------------------------------------------------------------------------
 
 /// # Safety
-/// `c` must be a live component.
+/// `c` is a live component.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetupExperiment(
     c: fmi2Component,
@@ -374,83 +468,148 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     stop_time_defined: fmi2Boolean,
     stop_time: fmi2Real,
 ) -> fmi2Status {
-    with_component(c, "fmi2SetupExperiment", INSTANTIATED, |comp| {
+    let func = Func::SETUP_EXPERIMENT;
+    let body = |comp: &mut Component| {
         let stop_ok = stop_time_defined == 0 || (stop_time.is_finite() && stop_time >= start_time);
         if !start_time.is_finite() || !stop_ok {
-            return comp.finish(
-                "fmi2SetupExperiment",
-                Err(Failure::Error(format!(
-                    "invalid start/stop time {start_time}/{stop_time}"
-                ))),
+            return comp.error(
+                func,
+                format!("invalid start/stop time {start_time} s / {stop_time} s"),
             );
         }
-        comp.inst.start_time = start_time;
+        comp.inst.setup.start_time = start_time;
         comp.inst.time = start_time;
-        comp.inst.stop_time = (stop_time_defined != 0).then_some(stop_time);
+        comp.inst.setup.stop_time = (stop_time_defined != 0).then_some(stop_time);
         if tolerance_defined != 0 && tolerance > 0.0 && tolerance < 1.0 && !comp.inst.rtol_was_set()
         {
             // The master's tolerance sets rtol unless the rtol parameter was set explicitly.
             let r = comp.inst.set_real(variables::VR_RTOL, tolerance);
-            return comp.finish("fmi2SetupExperiment", r);
+            return comp.finish(func, r);
         }
         OK
-    })
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, func, body) }
 }
 
 /// # Safety
-/// `c` must be a live component.
+/// `c` is a live component.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
-    with_component(c, "fmi2EnterInitializationMode", INSTANTIATED, |comp| {
+    let body = |comp: &mut Component| {
         comp.inst.model_state = ModelState::InitializationMode;
         OK
-    })
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, Func::ENTER_INITIALIZATION_MODE, body) }
 }
 
 /// # Safety
-/// `c` must be a live component.
+/// `c` is a live component.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-    with_component(c, "fmi2ExitInitializationMode", INIT, |comp| {
+    let func = Func::EXIT_INITIALIZATION_MODE;
+    let body = |comp: &mut Component| {
         let r = comp.inst.initialize();
         if r.is_ok() {
             comp.inst.model_state = ModelState::StepComplete;
-            comp.log(
-                OK,
-                0,
-                "fmi2ExitInitializationMode: static equilibrium reached",
-            );
+            let msg = format!("{}: static equilibrium reached", func.name);
+            comp.log(OK, LogCategory::Events, &msg);
         }
-        comp.finish("fmi2ExitInitializationMode", r)
-    })
+        comp.finish(func, r)
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, func, body) }
 }
 
 /// # Safety
-/// `c` must be a live component.
+/// `c` is a live component.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
-    with_component(c, "fmi2Terminate", STEP_COMPLETE | STEP_FAILED, |comp| {
+    let body = |comp: &mut Component| {
         comp.inst.model_state = ModelState::Terminated;
         OK
-    })
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, Func::TERMINATE, body) }
 }
 
 /// # Safety
-/// `c` must be a live component.
+/// `c` is a live component.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
-    with_component(c, "fmi2Reset", ALL_BUT_FATAL, |comp| {
+    let body = |comp: &mut Component| {
         comp.inst.reset();
         OK
-    })
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, Func::RESET, body) }
 }
 
 // ---------------------------------------------------------------------------------------------
 // Getting and setting variable values
 // ---------------------------------------------------------------------------------------------
 
+/// Runs `get` for each value reference into the host's array.
+///
 /// # Safety
-/// `vr` and `value` must point to `n` elements.
+/// `vr` and `value` point to `n` elements (or are null); `c` is a live component.
+unsafe fn get_values<T: Copy>(
+    c: fmi2Component,
+    func: Func,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut T,
+    get: impl Fn(&Instance, u32) -> FmiResult<T>,
+) -> fmi2Status {
+    let body = |comp: &mut Component| {
+        // SAFETY: the arrays hold n elements each and do not overlap (caller).
+        let (Some(vrs), Some(out)) = (unsafe { slice(vr, n) }, unsafe { slice_mut(value, n) })
+        else {
+            return comp.error(func, "the value reference or value array is null");
+        };
+        for (v, o) in vrs.iter().zip(out.iter_mut()) {
+            match get(&comp.inst, *v) {
+                Ok(x) => *o = x,
+                Err(e) => return comp.finish(func, Err(e)),
+            }
+        }
+        OK
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, func, body) }
+}
+
+/// Runs `set` for each value reference from the host's array.
+///
+/// # Safety
+/// `vr` and `value` point to `n` elements (or are null); `c` is a live component.
+unsafe fn set_values<T: Copy>(
+    c: fmi2Component,
+    func: Func,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const T,
+    set: impl Fn(&mut Instance, u32, T) -> FmiResult,
+) -> fmi2Status {
+    let body = |comp: &mut Component| {
+        // SAFETY: the arrays hold n elements each (caller).
+        let (Some(vrs), Some(vals)) = (unsafe { slice(vr, n) }, unsafe { slice(value, n) }) else {
+            return comp.error(func, "the value reference or value array is null");
+        };
+        for (v, x) in vrs.iter().zip(vals.iter()) {
+            if let Err(e) = set(&mut comp.inst, *v, *x) {
+                return comp.finish(func, Err(e));
+            }
+        }
+        OK
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, func, body) }
+}
+
+/// # Safety
+/// `c` is a live component; `vr` and `value` point to `n` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetReal(
     c: fmi2Component,
@@ -458,25 +617,12 @@ pub unsafe extern "C" fn fmi2GetReal(
     n: usize,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    with_component(c, "fmi2GetReal", AFTER_INIT, |comp| {
-        let (Some(vrs), Some(out)) = (slice(vr, n), slice_mut(value, n)) else {
-            return comp.finish(
-                "fmi2GetReal",
-                Err(Failure::Error("null vr or value array".into())),
-            );
-        };
-        for (v, o) in vrs.iter().zip(out.iter_mut()) {
-            match comp.inst.get_real(*v) {
-                Ok(x) => *o = x,
-                Err(e) => return comp.finish("fmi2GetReal", Err(e)),
-            }
-        }
-        OK
-    })
+    // SAFETY: forwarded from the caller.
+    unsafe { get_values(c, Func::GET_REAL, vr, n, value, Instance::get_real) }
 }
 
 /// # Safety
-/// `vr` and `value` must point to `n` elements.
+/// `c` is a live component; `vr` and `value` point to `n` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetInteger(
     c: fmi2Component,
@@ -484,48 +630,32 @@ pub unsafe extern "C" fn fmi2GetInteger(
     n: usize,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    with_component(c, "fmi2GetInteger", AFTER_INIT, |comp| {
-        let (Some(vrs), Some(out)) = (slice(vr, n), slice_mut(value, n)) else {
-            return comp.finish(
-                "fmi2GetInteger",
-                Err(Failure::Error("null vr or value array".into())),
-            );
-        };
-        for (v, o) in vrs.iter().zip(out.iter_mut()) {
-            match comp.inst.get_integer(*v) {
-                Ok(x) => *o = x,
-                Err(e) => return comp.finish("fmi2GetInteger", Err(e)),
-            }
-        }
-        OK
-    })
+    // SAFETY: forwarded from the caller.
+    unsafe { get_values(c, Func::GET_INTEGER, vr, n, value, Instance::get_integer) }
 }
 
 /// # Safety
-/// `vr` and `value` must point to `n` elements.
+/// `c` is a live component; `vr` and `value` point to `n` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetBoolean(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     n: usize,
-    _value: *mut fmi2Boolean,
+    value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    with_component(c, "fmi2GetBoolean", AFTER_INIT, |comp| {
-        if n == 0 {
-            return OK;
-        }
-        let first = slice(vr, n).and_then(|v| v.first().copied());
-        comp.finish(
-            "fmi2GetBoolean",
+    // SAFETY: forwarded from the caller.
+    unsafe {
+        get_values(c, Func::GET_BOOLEAN, vr, n, value, |_, v| {
             Err(Failure::Error(format!(
-                "unknown Boolean value reference {first:?} (the model has no Boolean variables)"
-            ))),
-        )
-    })
+                "unknown Boolean value reference {v} (the model has no Boolean variables)"
+            )))
+        })
+    }
 }
 
 /// # Safety
-/// `vr` and `value` must point to `n` elements; returned strings live until the next call.
+/// `c` is a live component; `vr` and `value` point to `n` elements. The returned strings stay
+/// valid until the next call of fmi2GetString on this instance (or its free).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetString(
     c: fmi2Component,
@@ -533,31 +663,35 @@ pub unsafe extern "C" fn fmi2GetString(
     n: usize,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    with_component(c, "fmi2GetString", AFTER_INIT, |comp| {
-        let (Some(vrs), Some(out)) = (slice(vr, n), slice_mut(value, n)) else {
-            return comp.finish(
-                "fmi2GetString",
-                Err(Failure::Error("null vr or value array".into())),
-            );
+    let func = Func::GET_STRING;
+    let body = |comp: &mut Component| {
+        // SAFETY: the arrays hold n elements each and do not overlap (caller).
+        let (Some(vrs), Some(out)) = (unsafe { slice(vr, n) }, unsafe { slice_mut(value, n) })
+        else {
+            return comp.error(func, "the value reference or value array is null");
         };
-        for (v, o) in vrs.iter().zip(out.iter_mut()) {
-            if *v != variables::VR_SCENE_FILE {
-                return comp.finish(
-                    "fmi2GetString",
-                    Err(Failure::Error(format!(
-                        "unknown String value reference {v}"
-                    ))),
-                );
+        // All strings of the call are kept together: asking for the same value reference
+        // twice gives two pointers that both stay valid.
+        let mut strings = Vec::with_capacity(n);
+        for v in vrs {
+            match comp.inst.get_string(*v) {
+                Ok(s) => strings.push(CString::new(s.replace('\0', " ")).unwrap_or_default()),
+                Err(e) => return comp.finish(func, Err(e)),
             }
-            comp.inst.scene_file_c = CString::new(comp.inst.scene_file.clone()).unwrap_or_default();
-            *o = comp.inst.scene_file_c.as_ptr();
         }
+        for (o, s) in out.iter_mut().zip(&strings) {
+            // The CString's heap buffer does not move when the Vec is moved below.
+            *o = s.as_ptr();
+        }
+        comp.strings = strings;
         OK
-    })
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, func, body) }
 }
 
 /// # Safety
-/// `vr` and `value` must point to `n` elements.
+/// `c` is a live component; `vr` and `value` point to `n` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetReal(
     c: fmi2Component,
@@ -565,80 +699,50 @@ pub unsafe extern "C" fn fmi2SetReal(
     n: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
-    with_component(
-        c,
-        "fmi2SetReal",
-        INSTANTIATED | INIT | STEP_COMPLETE,
-        |comp| {
-            let (Some(vrs), Some(vals)) = (slice(vr, n), slice(value, n)) else {
-                return comp.finish(
-                    "fmi2SetReal",
-                    Err(Failure::Error("null vr or value array".into())),
-                );
-            };
-            for (v, x) in vrs.iter().zip(vals.iter()) {
-                if let Err(e) = comp.inst.set_real(*v, *x) {
-                    return comp.finish("fmi2SetReal", Err(e));
-                }
-            }
-            OK
-        },
-    )
+    // SAFETY: forwarded from the caller.
+    unsafe { set_values(c, Func::SET_REAL, vr, n, value, Instance::set_real) }
 }
 
 /// # Safety
-/// `vr` and `value` must point to `n` elements.
+/// `c` is a live component; `vr` and `value` point to `n` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetInteger(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     n: usize,
-    _value: *const fmi2Integer,
+    value: *const fmi2Integer,
 ) -> fmi2Status {
-    with_component(
-        c,
-        "fmi2SetInteger",
-        INSTANTIATED | INIT | STEP_COMPLETE,
-        |comp| {
-            if n == 0 {
-                return OK;
-            }
-            let first = slice(vr, n).and_then(|v| v.first().copied());
-            comp.finish("fmi2SetInteger", Err(Failure::Error(format!("value reference {first:?} cannot be set (the only Integer variable is an output)"))))
-        },
-    )
+    // SAFETY: forwarded from the caller.
+    unsafe {
+        set_values(c, Func::SET_INTEGER, vr, n, value, |_, v, _| {
+            Err(Failure::Error(format!(
+                "value reference {v} cannot be set (the only Integer variable is an output)"
+            )))
+        })
+    }
 }
 
 /// # Safety
-/// `vr` and `value` must point to `n` elements.
+/// `c` is a live component; `vr` and `value` point to `n` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetBoolean(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     n: usize,
-    _value: *const fmi2Boolean,
+    value: *const fmi2Boolean,
 ) -> fmi2Status {
-    with_component(
-        c,
-        "fmi2SetBoolean",
-        INSTANTIATED | INIT | STEP_COMPLETE,
-        |comp| {
-            if n == 0 {
-                return OK;
-            }
-            let first = slice(vr, n).and_then(|v| v.first().copied());
-            comp.finish(
-                "fmi2SetBoolean",
-                Err(Failure::Error(format!(
-                    "unknown Boolean value reference {first:?}"
-                ))),
-            )
-        },
-    )
+    // SAFETY: forwarded from the caller.
+    unsafe {
+        set_values(c, Func::SET_BOOLEAN, vr, n, value, |_, v, _| {
+            Err(Failure::Error(format!(
+                "unknown Boolean value reference {v} (the model has no Boolean variables)"
+            )))
+        })
+    }
 }
 
 /// # Safety
-/// `vr` and `value` must point to `n` elements.
+/// `c` is a live component; `vr` and `value` point to `n` elements, the strings NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetString(
     c: fmi2Component,
@@ -646,112 +750,117 @@ pub unsafe extern "C" fn fmi2SetString(
     n: usize,
     value: *const fmi2String,
 ) -> fmi2Status {
-    with_component(c, "fmi2SetString", INSTANTIATED | INIT, |comp| {
-        let (Some(vrs), Some(vals)) = (slice(vr, n), slice(value, n)) else {
-            return comp.finish(
-                "fmi2SetString",
-                Err(Failure::Error("null vr or value array".into())),
-            );
-        };
-        for (v, s) in vrs.iter().zip(vals.iter()) {
-            let Some(text) = str_arg(*s) else {
-                return comp.finish(
-                    "fmi2SetString",
-                    Err(Failure::Error("null or non-UTF-8 string".into())),
-                );
-            };
-            if let Err(e) = comp.inst.set_string(*v, text) {
-                return comp.finish("fmi2SetString", Err(e));
-            }
-        }
-        OK
-    })
+    let set = |inst: &mut Instance, v: u32, s: fmi2String| {
+        // SAFETY: each string is null or NUL-terminated (caller).
+        let text = unsafe { str_arg(s) }
+            .ok_or_else(|| Failure::Error("a string is null or not UTF-8".into()))?;
+        inst.set_string(v, text)
+    };
+    // SAFETY: forwarded from the caller.
+    unsafe { set_values(c, Func::SET_STRING, vr, n, value, set) }
 }
 
 // ---------------------------------------------------------------------------------------------
 // FMU state
 // ---------------------------------------------------------------------------------------------
 
-const STATE_MASK: u32 = INSTANTIATED | INIT | STEP_COMPLETE | STEP_FAILED | TERMINATED | ERROR;
-
 /// # Safety
-/// `state` must point to writable storage for one pointer.
+/// `c` is a live component; `state` points to writable storage for one handle, holding null or a
+/// live FMU state of this FMU.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    with_component(c, "fmi2GetFMUstate", STATE_MASK, |comp| {
+    let func = Func::GET_FMU_STATE;
+    let body = |comp: &mut Component| {
         if state.is_null() {
-            return comp.finish(
-                "fmi2GetFMUstate",
-                Err(Failure::Error("FMUstate pointer is null".into())),
-            );
+            return comp.error(func, "the FMUstate pointer is null");
         }
-        let saved = comp.inst.save();
-        if !(*state).is_null() {
-            // Overwrite a state previously returned by us.
-            let old = &mut *(*state as *mut InstanceState);
-            *old = saved;
-        } else {
-            *state = Box::into_raw(Box::new(saved)) as fmi2FMUstate;
-        }
+        // SAFETY: `state` is non-null, writable, and holds null or one of our handles (caller).
+        unsafe { hand_out_state(state, comp.inst.save()) };
         OK
-    })
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, func, body) }
 }
 
 /// # Safety
-/// `state` must come from fmi2GetFMUstate or fmi2DeSerializeFMUstate of this FMU.
+/// `c` is a live component; `state` is null or a live FMU state of this FMU.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
-    with_component(c, "fmi2SetFMUstate", STATE_MASK, |comp| {
-        if state.is_null() {
-            return comp.finish(
-                "fmi2SetFMUstate",
-                Err(Failure::Error("FMUstate is null".into())),
+    let func = Func::SET_FMU_STATE;
+    let body = |comp: &mut Component| {
+        // SAFETY: null or a live handle of this FMU (caller).
+        let Some(st) = (unsafe { state_ref(state) }) else {
+            return comp.error(func, "the FMUstate is null");
+        };
+        let r = comp.inst.restore(st);
+        if r.is_ok() {
+            let msg = format!(
+                "{}: state at t = {} s restored ({})",
+                func.name,
+                st.time,
+                st.model_state.name()
             );
+            comp.log(OK, LogCategory::Events, &msg);
         }
-        let st = (*(state as *const InstanceState)).clone();
-        let r = comp.inst.restore(&st);
-        comp.finish("fmi2SetFMUstate", r)
-    })
+        comp.finish(func, r)
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, func, body) }
 }
 
 /// # Safety
-/// `state` must point to a state pointer from this FMU (or null).
+/// `c` is a live component; `state` is null or points to null or a live FMU state of this FMU.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeFMUstate(
     c: fmi2Component,
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    with_component(c, "fmi2FreeFMUstate", STATE_MASK, |_comp| {
-        if !state.is_null() && !(*state).is_null() {
-            drop(Box::from_raw(*state as *mut InstanceState));
-            *state = std::ptr::null_mut();
+    let body = |_comp: &mut Component| {
+        if state.is_null() {
+            return OK;
+        }
+        // SAFETY: `state` is non-null and readable (caller).
+        let handle = unsafe { *state };
+        if !handle.is_null() {
+            // SAFETY: a live handle is Box::into_raw of an InstanceState (fmi2GetFMUstate or
+            // fmi2DeSerializeFMUstate); it is freed here once and the host's copy nulled.
+            drop(unsafe { Box::from_raw(handle as *mut InstanceState) });
+            // SAFETY: `state` is writable (caller).
+            unsafe { *state = std::ptr::null_mut() };
         }
         OK
-    })
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, Func::FREE_FMU_STATE, body) }
 }
 
 /// # Safety
-/// `state` from this FMU; `size` writable.
+/// `c` is a live component; `state` is null or a live FMU state; `size` is null or writable.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     c: fmi2Component,
     state: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
-    with_component(c, "fmi2SerializedFMUstateSize", STATE_MASK, |comp| {
-        if state.is_null() || size.is_null() {
-            return comp.finish(
-                "fmi2SerializedFMUstateSize",
-                Err(Failure::Error("null state or size".into())),
-            );
+    let func = Func::SERIALIZED_FMU_STATE_SIZE;
+    let body = |comp: &mut Component| {
+        // SAFETY: null or a live handle of this FMU (caller).
+        let Some(st) = (unsafe { state_ref(state) }) else {
+            return comp.error(func, "the FMUstate is null");
+        };
+        // SAFETY: `size` is null or writable (caller).
+        if !unsafe { write_out(size, st.to_bytes().len()) } {
+            return comp.error(func, "the size pointer is null");
         }
-        *size = (*(state as *const InstanceState)).to_bytes().len();
         OK
-    })
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, func, body) }
 }
 
 /// # Safety
-/// `state` from this FMU; `bytes` writable for `size` bytes.
+/// `c` is a live component; `state` is null or a live FMU state; `bytes` is null or writable for
+/// `size` bytes.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SerializeFMUstate(
     c: fmi2Component,
@@ -759,37 +868,37 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     bytes: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    with_component(c, "fmi2SerializeFMUstate", STATE_MASK, |comp| {
-        if state.is_null() {
-            return comp.finish(
-                "fmi2SerializeFMUstate",
-                Err(Failure::Error("null state".into())),
-            );
-        }
-        let data = (*(state as *const InstanceState)).to_bytes();
-        let Some(out) = slice_mut(bytes as *mut u8, size) else {
-            return comp.finish(
-                "fmi2SerializeFMUstate",
-                Err(Failure::Error("null buffer".into())),
-            );
+    let func = Func::SERIALIZE_FMU_STATE;
+    let body = |comp: &mut Component| {
+        // SAFETY: null or a live handle of this FMU (caller).
+        let Some(st) = (unsafe { state_ref(state) }) else {
+            return comp.error(func, "the FMUstate is null");
+        };
+        let data = st.to_bytes();
+        // SAFETY: `bytes` is null or writable for `size` bytes (caller).
+        let Some(out) = (unsafe { slice_mut(bytes as *mut u8, size) }) else {
+            return comp.error(func, "the byte buffer is null");
         };
         if out.len() != data.len() {
-            return comp.finish(
-                "fmi2SerializeFMUstate",
-                Err(Failure::Error(format!(
-                    "buffer has {} bytes, the state needs {}",
+            return comp.error(
+                func,
+                format!(
+                    "the buffer has {} bytes, the state needs {} (fmi2SerializedFMUstateSize)",
                     out.len(),
                     data.len()
-                ))),
+                ),
             );
         }
         out.copy_from_slice(&data);
         OK
-    })
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, func, body) }
 }
 
 /// # Safety
-/// `bytes` readable for `size` bytes; `state` writable.
+/// `c` is a live component; `bytes` is null or readable for `size` bytes; `state` is null or
+/// points to null or a live FMU state of this FMU.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     c: fmi2Component,
@@ -797,29 +906,31 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     size: usize,
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    with_component(c, "fmi2DeSerializeFMUstate", STATE_MASK, |comp| {
-        let (Some(data), false) = (slice(bytes as *const u8, size), state.is_null()) else {
-            return comp.finish(
-                "fmi2DeSerializeFMUstate",
-                Err(Failure::Error("null buffer or state pointer".into())),
-            );
+    let func = Func::DESERIALIZE_FMU_STATE;
+    let body = |comp: &mut Component| {
+        // SAFETY: `bytes` is null or readable for `size` bytes (caller).
+        let Some(data) = (unsafe { slice(bytes as *const u8, size) }) else {
+            return comp.error(func, "the byte buffer is null");
         };
+        if state.is_null() {
+            return comp.error(func, "the FMUstate pointer is null");
+        }
         match InstanceState::from_bytes(data) {
             Ok(st) => {
-                if !(*state).is_null() {
-                    *(*state as *mut InstanceState) = st;
-                } else {
-                    *state = Box::into_raw(Box::new(st)) as fmi2FMUstate;
-                }
+                // SAFETY: `state` is non-null, writable, and holds null or one of our
+                // handles (caller).
+                unsafe { hand_out_state(state, st) };
                 OK
             }
-            Err(m) => comp.finish("fmi2DeSerializeFMUstate", Err(Failure::Error(m))),
+            Err(m) => comp.error(func, m),
         }
-    })
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, func, body) }
 }
 
 /// # Safety
-/// Arrays must be valid (not used: no directional derivatives are provided).
+/// `c` is a live component (the arrays are not read: no directional derivatives are provided).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: fmi2Component,
@@ -830,15 +941,15 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     _dvk: *const fmi2Real,
     _dvu: *mut fmi2Real,
 ) -> fmi2Status {
-    with_component(c, "fmi2GetDirectionalDerivative", AFTER_INIT, |comp| {
-        comp.finish(
-            "fmi2GetDirectionalDerivative",
-            Err(Failure::Error(
-                "directional derivatives are not provided (providesDirectionalDerivative=false)"
-                    .into(),
-            )),
+    let func = Func::GET_DIRECTIONAL_DERIVATIVE;
+    let body = |comp: &mut Component| {
+        comp.error(
+            func,
+            "directional derivatives are not provided (providesDirectionalDerivative = false)",
         )
-    })
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, func, body) }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -846,7 +957,7 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
 // ---------------------------------------------------------------------------------------------
 
 /// # Safety
-/// Arrays must point to `n` elements.
+/// `c` is a live component; the arrays point to `n` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     c: fmi2Component,
@@ -855,31 +966,26 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     order: *const fmi2Integer,
     value: *const fmi2Real,
 ) -> fmi2Status {
-    with_component(
-        c,
-        "fmi2SetRealInputDerivatives",
-        INSTANTIATED | INIT | STEP_COMPLETE,
-        |comp| {
-            let (Some(vrs), Some(orders), Some(vals)) =
-                (slice(vr, n), slice(order, n), slice(value, n))
-            else {
-                return comp.finish(
-                    "fmi2SetRealInputDerivatives",
-                    Err(Failure::Error("null array".into())),
-                );
-            };
-            for k in 0..n {
-                if let Err(e) = comp.inst.set_input_derivative(vrs[k], orders[k], vals[k]) {
-                    return comp.finish("fmi2SetRealInputDerivatives", Err(e));
-                }
+    let func = Func::SET_REAL_INPUT_DERIVATIVES;
+    let body = |comp: &mut Component| {
+        // SAFETY: the arrays hold n elements each (caller).
+        let arrays = unsafe { (slice(vr, n), slice(order, n), slice(value, n)) };
+        let (Some(vrs), Some(orders), Some(vals)) = arrays else {
+            return comp.error(func, "an array is null");
+        };
+        for k in 0..n {
+            if let Err(e) = comp.inst.set_input_derivative(vrs[k], orders[k], vals[k]) {
+                return comp.finish(func, Err(e));
             }
-            OK
-        },
-    )
+        }
+        OK
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, func, body) }
 }
 
 /// # Safety
-/// Arrays must point to `n` elements.
+/// `c` is a live component (the arrays are not read: maxOutputDerivativeOrder = 0).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     c: fmi2Component,
@@ -888,26 +994,22 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     _order: *const fmi2Integer,
     _value: *mut fmi2Real,
 ) -> fmi2Status {
-    with_component(
-        c,
-        "fmi2GetRealOutputDerivatives",
-        STEP_COMPLETE | STEP_FAILED | TERMINATED | ERROR,
-        |comp| {
-            if n == 0 {
-                return OK;
-            }
-            comp.finish(
-                "fmi2GetRealOutputDerivatives",
-                Err(Failure::Error(
-                    "output derivatives are not provided (maxOutputDerivativeOrder = 0)".into(),
-                )),
-            )
-        },
-    )
+    let func = Func::GET_REAL_OUTPUT_DERIVATIVES;
+    let body = |comp: &mut Component| {
+        if n == 0 {
+            return OK;
+        }
+        comp.error(
+            func,
+            "output derivatives are not provided (maxOutputDerivativeOrder = 0)",
+        )
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, func, body) }
 }
 
 /// # Safety
-/// `c` must be a live component.
+/// `c` is a live component.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2DoStep(
     c: fmi2Component,
@@ -915,168 +1017,132 @@ pub unsafe extern "C" fn fmi2DoStep(
     h: fmi2Real,
     _no_set_prior: fmi2Boolean,
 ) -> fmi2Status {
-    with_component(c, "fmi2DoStep", STEP_COMPLETE, |comp| {
+    let func = Func::DO_STEP;
+    let body = |comp: &mut Component| {
         let r = comp.inst.do_step(current, h);
-        comp.finish("fmi2DoStep", r)
-    })
+        comp.finish(func, r)
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, func, body) }
 }
 
 /// # Safety
-/// `c` must be a live component.
+/// `c` is a live component.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-    with_component(c, "fmi2CancelStep", STEP_COMPLETE | STEP_FAILED, |comp| {
-        comp.finish(
-            "fmi2CancelStep",
-            Err(Failure::Error(
-                "fmi2DoStep is synchronous: there is no step to cancel".into(),
-            )),
+    let func = Func::CANCEL_STEP;
+    let body = |comp: &mut Component| {
+        comp.error(
+            func,
+            "fmi2DoStep is synchronous: there is no step to cancel",
         )
-    })
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, func, body) }
 }
 
 /// # Safety
-/// `value` writable.
+/// `c` is a live component; `value` is null or writable.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetStatus(
     c: fmi2Component,
     _s: fmi2StatusKind,
     value: *mut fmi2Status,
 ) -> fmi2Status {
-    with_component(
-        c,
-        "fmi2GetStatus",
-        STEP_COMPLETE | STEP_FAILED | TERMINATED,
-        |comp| {
-            if value.is_null() {
-                return comp.finish("fmi2GetStatus", Err(Failure::Error("null value".into())));
-            }
-            comp.finish(
-                "fmi2GetStatus",
-                Err(Failure::Error(
-                    "fmi2GetStatus: no asynchronous steps (fmi2DoStepStatus is never pending)"
-                        .into(),
-                )),
-            )
-        },
-    )
+    let func = Func::GET_STATUS;
+    let body = |comp: &mut Component| {
+        if value.is_null() {
+            return comp.error(func, "the value pointer is null");
+        }
+        comp.error(
+            func,
+            "no asynchronous steps: fmi2DoStep never returns fmi2Pending",
+        )
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, func, body) }
 }
 
 /// # Safety
-/// `value` writable.
+/// `c` is a live component; `value` is null or writable.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetRealStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    with_component(
-        c,
-        "fmi2GetRealStatus",
-        STEP_COMPLETE | STEP_FAILED | TERMINATED,
-        |comp| {
-            if value.is_null() {
-                return comp.finish(
-                    "fmi2GetRealStatus",
-                    Err(Failure::Error("null value".into())),
-                );
-            }
-            if s == fmi2StatusKind_fmi2LastSuccessfulTime {
-                *value = comp.inst.last_successful_time;
-                OK
-            } else {
-                comp.finish(
-                    "fmi2GetRealStatus",
-                    Err(Failure::Error(format!(
-                        "status kind {s} is not a Real status"
-                    ))),
-                )
-            }
-        },
-    )
+    let func = Func::GET_REAL_STATUS;
+    let body = |comp: &mut Component| {
+        if s != fmi2StatusKind_fmi2LastSuccessfulTime {
+            return comp.error(func, format!("status kind {s} is not a Real status"));
+        }
+        // SAFETY: `value` is null or writable (caller).
+        if !unsafe { write_out(value, comp.inst.last_successful_time) } {
+            return comp.error(func, "the value pointer is null");
+        }
+        OK
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, func, body) }
 }
 
 /// # Safety
-/// `value` writable.
+/// `c` is a live component (`value` is not written: there is no Integer status).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetIntegerStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
-    value: *mut fmi2Integer,
+    _value: *mut fmi2Integer,
 ) -> fmi2Status {
-    with_component(
-        c,
-        "fmi2GetIntegerStatus",
-        STEP_COMPLETE | STEP_FAILED | TERMINATED,
-        |comp| {
-            let _ = value;
-            comp.finish(
-                "fmi2GetIntegerStatus",
-                Err(Failure::Error(format!(
-                    "status kind {s} is not an Integer status"
-                ))),
-            )
-        },
-    )
+    let func = Func::GET_INTEGER_STATUS;
+    let body = |comp: &mut Component| {
+        comp.error(func, format!("status kind {s} is not an Integer status"))
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, func, body) }
 }
 
 /// # Safety
-/// `value` writable.
+/// `c` is a live component; `value` is null or writable.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetBooleanStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    with_component(
-        c,
-        "fmi2GetBooleanStatus",
-        STEP_COMPLETE | STEP_FAILED | TERMINATED,
-        |comp| {
-            if value.is_null() {
-                return comp.finish(
-                    "fmi2GetBooleanStatus",
-                    Err(Failure::Error("null value".into())),
-                );
-            }
-            if s == fmi2StatusKind_fmi2Terminated {
-                // The FMU never asks to terminate the simulation.
-                *value = 0;
-                OK
-            } else {
-                comp.finish(
-                    "fmi2GetBooleanStatus",
-                    Err(Failure::Error(format!(
-                        "status kind {s} is not a Boolean status"
-                    ))),
-                )
-            }
-        },
-    )
+    let func = Func::GET_BOOLEAN_STATUS;
+    let body = |comp: &mut Component| {
+        if s != fmi2StatusKind_fmi2Terminated {
+            return comp.error(func, format!("status kind {s} is not a Boolean status"));
+        }
+        // The FMU never asks to terminate the simulation.
+        // SAFETY: `value` is null or writable (caller).
+        if !unsafe { write_out(value, 0) } {
+            return comp.error(func, "the value pointer is null");
+        }
+        OK
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, func, body) }
 }
 
 /// # Safety
-/// `value` writable.
+/// `c` is a live component (`value` is not written: there is no pending step).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetStringStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
-    value: *mut fmi2String,
+    _value: *mut fmi2String,
 ) -> fmi2Status {
-    with_component(
-        c,
-        "fmi2GetStringStatus",
-        STEP_COMPLETE | STEP_FAILED | TERMINATED,
-        |comp| {
-            let _ = value;
-            comp.finish(
-                "fmi2GetStringStatus",
-                Err(Failure::Error(format!(
-                    "status kind {s} is not a String status (no pending steps)"
-                ))),
-            )
-        },
-    )
+    let func = Func::GET_STRING_STATUS;
+    let body = |comp: &mut Component| {
+        comp.error(
+            func,
+            format!("status kind {s} is not a String status (no pending steps)"),
+        )
+    };
+    // SAFETY: `c` is a live component (caller).
+    unsafe { with_component(c, func, body) }
 }
 
 // Compile-time signature checks against the standard's function types.

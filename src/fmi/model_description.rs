@@ -8,11 +8,18 @@
 //! Choices that follow the FMI 2.0 standard (§2.2.7, Table of causality × variability × initial):
 //! parameters are `fixed` with `initial="exact"` and a start value; inputs are `continuous` with a
 //! start value and no `initial` attribute (it is not allowed for inputs); outputs are `continuous`
-//! (the Integer `contact_count` is `discrete`) with `initial="calculated"` and no start value. Every
-//! output is listed in `ModelStructure/Outputs` and, being `calculated`, in
-//! `ModelStructure/InitialUnknowns`. No `dependencies` attribute is given, which the standard reads
-//! as "depends on all knowns": conservative and always correct.
+//! (the Integer `contact_count` is `discrete`) with `initial="calculated"` and no start value.
+//!
+//! `ModelStructure` declares the dependencies the model has. In `Outputs`, every output has
+//! `dependencies=""`: no output depends directly on an input, because the outputs change only in
+//! fmi2DoStep (setting `x_in` or `theta_in`, or their derivatives, changes no output until the next
+//! step; `tests/fmi_boundary.rs` checks it), so a master coupling the FMU in a loop sees no
+//! algebraic loop. In `InitialUnknowns`, every output (being `calculated`) depends on the
+//! parameters, all of which feed the static equilibrium at fmi2ExitInitializationMode, with
+//! `dependenciesKind="dependent"`, and on no input: the run starts at the initial placement,
+//! whatever the inputs are set to (`src/fmi/input_motion.rs`).
 
+use super::states::LogCategory;
 use super::variables::{Causality, VarType, Variable, VARIABLES};
 
 /// The GUID checked by `fmi2Instantiate`. Fixed: it names this model's interface.
@@ -29,23 +36,6 @@ pub const DESCRIPTION: &str =
     "A thin flexible wire (surgical instrument) in the curved rigid access \
 channel of an endoscope: 3-D beam with contact and regularised Coulomb friction, driven at its \
 proximal end (after J.P. Khatait, Univ. Twente, 2013)";
-
-/// Log categories: (name, description). Only enabled categories are emitted by the FMU.
-pub const LOG_CATEGORIES: &[(&str, &str)] = &[
-    (
-        "logEvents",
-        "Lifecycle events: instantiation, initialization, reset, termination, state handling",
-    ),
-    (
-        "logStatusWarning",
-        "Calls that return fmi2Warning, with the reason",
-    ),
-    (
-        "logStatusError",
-        "Calls that return fmi2Discard, fmi2Error or fmi2Fatal, with the reason",
-    ),
-    ("logAll", "Every message, including per-call diagnostics"),
-];
 
 /// Default experiment: (startTime, stopTime, stepSize, tolerance).
 pub const DEFAULT_EXPERIMENT: (f64, f64, f64, f64) = (0.0, 2.0, 1e-3, 1e-4);
@@ -208,6 +198,16 @@ pub fn output_indices() -> Vec<usize> {
         .collect()
 }
 
+/// 1-based indices (in ModelVariables order) of the parameters.
+pub fn parameter_indices() -> Vec<usize> {
+    VARIABLES
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Parameter)
+        .map(|(i, _)| i + 1)
+        .collect()
+}
+
 /// The complete `modelDescription.xml`.
 pub fn render() -> String {
     use std::fmt::Write;
@@ -246,12 +246,12 @@ pub fn render() -> String {
     }
     x.push_str("  </UnitDefinitions>\n");
     x.push_str("  <LogCategories>\n");
-    for (name, desc) in LOG_CATEGORIES {
+    for c in LogCategory::ALL {
         let _ = writeln!(
             x,
             "    <Category name=\"{}\" description=\"{}\"/>",
-            escape(name),
-            escape(desc)
+            escape(c.name()),
+            escape(c.description())
         );
     }
     x.push_str("  </LogCategories>\n");
@@ -292,11 +292,19 @@ pub fn render() -> String {
     x.push_str("  <ModelStructure>\n    <Outputs>\n");
     let outputs = output_indices();
     for i in &outputs {
-        let _ = writeln!(x, "      <Unknown index=\"{i}\"/>");
+        let _ = writeln!(x, "      <Unknown index=\"{i}\" dependencies=\"\"/>");
     }
     x.push_str("    </Outputs>\n    <InitialUnknowns>\n");
+    let params = parameter_indices();
+    let deps: Vec<String> = params.iter().map(|i| i.to_string()).collect();
+    let kinds = vec!["dependent"; params.len()];
     for i in &outputs {
-        let _ = writeln!(x, "      <Unknown index=\"{i}\"/>");
+        let _ = writeln!(
+            x,
+            "      <Unknown index=\"{i}\" dependencies=\"{}\" dependenciesKind=\"{}\"/>",
+            deps.join(" "),
+            kinds.join(" ")
+        );
     }
     x.push_str("    </InitialUnknowns>\n  </ModelStructure>\n");
     x.push_str("</fmiModelDescription>\n");
@@ -357,12 +365,12 @@ pub fn render_documentation() -> String {
     h.push_str("</ul>\n<h2>Inputs within a communication step</h2>\n");
     let _ = writeln!(h, "<p>{}</p>", escape(INPUT_INTERPOLATION));
     h.push_str("<h2>Log categories</h2>\n<ul>\n");
-    for (name, desc) in LOG_CATEGORIES {
+    for c in LogCategory::ALL {
         let _ = writeln!(
             h,
             "<li><code>{}</code>: {}</li>",
-            escape(name),
-            escape(desc)
+            escape(c.name()),
+            escape(c.description())
         );
     }
     h.push_str("</ul>\n</body>\n</html>\n");

@@ -20,6 +20,71 @@ pub enum Causality {
     Output,
 }
 
+/// The two inputs: the prescribed proximal translation [m] and rotation [rad].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InputId {
+    X = 0,
+    Theta = 1,
+}
+
+/// The Real parameters, in table order; each names the scene field it overrides
+/// (`Instance::apply_overrides` in `src/fmi/instance.rs` has one arm per parameter).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Param {
+    Mu,
+    CV,
+    WallStiffness,
+    WallDamping,
+    TubeInnerRadius,
+    WireDiameter,
+    WireLength,
+    YoungsModulus,
+    ShearModulus,
+    Density,
+    AnisotropyP,
+    PrecurvatureRadius,
+    BendRadius,
+    BendAngle,
+    EntryLength,
+    ExitLength,
+    SpringStiffness,
+    SpringExtension,
+    TipMass,
+    TipJx,
+    TipJy,
+    TipJz,
+    PlatformA,
+    PlatformB,
+    Rtol,
+}
+
+/// Number of Real parameters ([`Param`] variants).
+pub const N_PARAMS: usize = Param::Rtol as usize + 1;
+
+/// What a variable is bound to inside the FMU.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// An input channel.
+    Input(InputId),
+    /// An output: the column of the same name in `outputs::COLUMNS`.
+    Output,
+    /// A Real parameter.
+    Param(Param),
+    /// The `scene_file` String parameter.
+    SceneFile,
+}
+
+impl Role {
+    /// The FMI causality that follows from the role.
+    pub const fn causality(self) -> Causality {
+        match self {
+            Role::Input(_) => Causality::Input,
+            Role::Output => Causality::Output,
+            Role::Param(_) | Role::SceneFile => Causality::Parameter,
+        }
+    }
+}
+
 /// One scalar variable.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Variable {
@@ -27,6 +92,8 @@ pub struct Variable {
     pub vr: u32,
     pub var_type: VarType,
     pub causality: Causality,
+    /// What the variable is bound to (its causality follows from it).
+    pub role: Role,
     /// Unit name (declared in UnitDefinitions), "" for none.
     pub unit: &'static str,
     /// Start value for inputs and parameters (Real/Integer); ignored for outputs.
@@ -37,7 +104,7 @@ pub struct Variable {
 const fn real(
     name: &'static str,
     vr: u32,
-    causality: Causality,
+    role: Role,
     unit: &'static str,
     start: f64,
     description: &'static str,
@@ -46,14 +113,13 @@ const fn real(
         name,
         vr,
         var_type: VarType::Real,
-        causality,
+        causality: role.causality(),
+        role,
         unit,
         start,
         description,
     }
 }
-
-use Causality::{Input, Output, Parameter};
 
 // Inputs.
 pub const VR_X_IN: u32 = 1;
@@ -108,66 +174,66 @@ pub const VR_SCENE_FILE: u32 = 200;
 
 /// Every variable, in modelDescription order.
 pub const VARIABLES: &[Variable] = &[
-    real("x_in", VR_X_IN, Input, "m", 0.0, "Proximal translation along the entry axis (+X), relative to the initial placement"),
-    real("theta_in", VR_THETA_IN, Input, "rad", 0.0, "Proximal rotation about the entry axis (+X), relative to the initial placement"),
-    real("x_out", VR_X_OUT, Output, "m", 0.0, "Tip displacement along the exit tangent since t = 0"),
-    real("theta_out", VR_THETA_OUT, Output, "rad", 0.0, "Tip rotation about the exit tangent since t = 0 (unwrapped)"),
-    real("v_out", VR_V_OUT, Output, "m/s", 0.0, "Tip velocity along the exit tangent"),
-    real("omega_out", VR_OMEGA_OUT, Output, "rad/s", 0.0, "Tip angular velocity about the exit tangent"),
-    real("tip_x", VR_TIP_X, Output, "m", 0.0, "Tip position, x (tube frame)"),
-    real("tip_y", VR_TIP_Y, Output, "m", 0.0, "Tip position, y (tube frame)"),
-    real("tip_z", VR_TIP_Z, Output, "m", 0.0, "Tip position, z (tube frame)"),
-    real("F_in", VR_F_IN, Output, "N", 0.0, "Proximal axial force applied by the actuator, tension positive"),
-    real("M_in", VR_M_IN, Output, "N.m", 0.0, "Proximal axial torque applied by the actuator about +X"),
-    real("F_prox_x", VR_F_PROX_X, Output, "N", 0.0, "Force applied by the actuator at the proximal end, x"),
-    real("F_prox_y", VR_F_PROX_X + 1, Output, "N", 0.0, "Force applied by the actuator at the proximal end, y"),
-    real("F_prox_z", VR_F_PROX_X + 2, Output, "N", 0.0, "Force applied by the actuator at the proximal end, z"),
-    real("M_prox_x", VR_M_PROX_X, Output, "N.m", 0.0, "Moment applied by the actuator at the proximal end, x"),
-    real("M_prox_y", VR_M_PROX_X + 1, Output, "N.m", 0.0, "Moment applied by the actuator at the proximal end, y"),
-    real("M_prox_z", VR_M_PROX_X + 2, Output, "N.m", 0.0, "Moment applied by the actuator at the proximal end, z"),
-    real("F_out", VR_F_OUT, Output, "N", 0.0, "Distal axial force: tip spring force, or axial force in the last element without a spring"),
-    real("F_platform_x", VR_F_PLATFORM_X, Output, "N", 0.0, "Force of the wire on the tube, x"),
-    real("F_platform_y", VR_F_PLATFORM_X + 1, Output, "N", 0.0, "Force of the wire on the tube, y"),
-    real("F_platform_z", VR_F_PLATFORM_X + 2, Output, "N", 0.0, "Force of the wire on the tube, z"),
-    real("M_platform_x", VR_M_PLATFORM_X, Output, "N.m", 0.0, "Moment of the wire on the tube about the platform origin, x"),
-    real("M_platform_y", VR_M_PLATFORM_X + 1, Output, "N.m", 0.0, "Moment of the wire on the tube about the platform origin, y"),
-    real("M_platform_z", VR_M_PLATFORM_X + 2, Output, "N.m", 0.0, "Moment of the wire on the tube about the platform origin, z"),
-    real("F_cell_1", VR_F_CELL_1, Output, "N", 0.0, "Load cell 1 force, F_n = A^-1 F_x (Eq. 3.2)"),
-    real("F_cell_2", VR_F_CELL_1 + 1, Output, "N", 0.0, "Load cell 2 force (Eq. 3.2)"),
-    real("F_cell_3", VR_F_CELL_1 + 2, Output, "N", 0.0, "Load cell 3 force (Eq. 3.2)"),
-    real("F_cell_4", VR_F_CELL_1 + 3, Output, "N", 0.0, "Load cell 4 force (Eq. 3.2)"),
-    real("F_cell_5", VR_F_CELL_1 + 4, Output, "N", 0.0, "Load cell 5 force (Eq. 3.2)"),
-    real("F_cell_6", VR_F_CELL_1 + 5, Output, "N", 0.0, "Load cell 6 force (Eq. 3.2)"),
-    Variable { name: "contact_count", vr: VR_CONTACT_COUNT, var_type: VarType::Integer, causality: Output, unit: "", start: 0.0, description: "Number of contact points in contact with the wall" },
-    real("max_contact_force", VR_MAX_CONTACT_FORCE, Output, "N", 0.0, "Largest contact force at one integration point"),
-    real("max_bending_stress", VR_MAX_BENDING_STRESS, Output, "Pa", 0.0, "Largest bending stress in the wire"),
-    real("friction_energy", VR_FRICTION_ENERGY, Output, "J", 0.0, "Energy dissipated by friction since t = 0"),
-    Variable { name: "scene_file", vr: VR_SCENE_FILE, var_type: VarType::String, causality: Parameter, unit: "", start: 0.0, description: "Scene file (JSON); empty: the default scene in resources/, a relative path is looked up in resources/" },
-    real("mu", VR_MU, Parameter, "1", 0.2, "Coefficient of friction (Eq. 4.17)"),
-    real("c_v", VR_C_V, Parameter, "s/m", 1.0e3, "Velocity coefficient of the friction law (Eq. 4.17)"),
-    real("wall_stiffness", VR_WALL_STIFFNESS, Parameter, "N/m2", 2.0e4, "Wall stiffness k per unit length (Eq. 4.16)"),
-    real("wall_damping", VR_WALL_DAMPING, Parameter, "N.s/m2", 10.0, "Wall damping c_w per unit length (Eq. 4.16)"),
-    real("tube_inner_radius", VR_TUBE_INNER_RADIUS, Parameter, "m", 2.0e-3, "Tube inner radius r_a"),
-    real("wire_diameter", VR_WIRE_DIAMETER, Parameter, "m", 0.5e-3, "Wire diameter"),
-    real("wire_length", VR_WIRE_LENGTH, Parameter, "m", 0.571238898038469, "Wire length"),
-    real("E", VR_E, Parameter, "Pa", 200e9, "Young's modulus"),
-    real("G", VR_G, Parameter, "Pa", 79e9, "Shear modulus"),
-    real("density", VR_DENSITY, Parameter, "kg/m3", 7800.0, "Wire density"),
-    real("anisotropy_p", VR_ANISOTROPY_P, Parameter, "1", 0.0, "Bending anisotropy p: EI_y = (1+p)EI, EI_z = (1-p)EI"),
-    real("precurvature_radius", VR_PRECURVATURE_RADIUS, Parameter, "m", 0.0, "Radius of the stress-free pre-curvature (0: straight wire)"),
-    real("bend_radius", VR_BEND_RADIUS, Parameter, "m", 0.3, "Radius of the single bend of the default tube"),
-    real("bend_angle", VR_BEND_ANGLE, Parameter, "rad", std::f64::consts::FRAC_PI_2, "Angle of the single bend of the default tube"),
-    real("entry_length", VR_ENTRY_LENGTH, Parameter, "m", 0.05, "Straight entry length of the default tube"),
-    real("exit_length", VR_EXIT_LENGTH, Parameter, "m", 0.1, "Straight exit length of the default tube"),
-    real("spring_stiffness", VR_SPRING_STIFFNESS, Parameter, "N/m", 120.0, "Tip spring stiffness k_sp (0: no spring)"),
-    real("spring_extension", VR_SPRING_EXTENSION, Parameter, "m", 0.06, "Tip spring initial extension"),
-    real("tip_mass", VR_TIP_MASS, Parameter, "kg", 0.0, "Lumped tip mass"),
-    real("tip_Jx", VR_TIP_JX, Parameter, "kg.m2", 0.0, "Lumped tip inertia about the wire axis"),
-    real("tip_Jy", VR_TIP_JY, Parameter, "kg.m2", 0.0, "Lumped tip inertia about the section y axis"),
-    real("tip_Jz", VR_TIP_JZ, Parameter, "kg.m2", 0.0, "Lumped tip inertia about the section z axis"),
-    real("platform_a", VR_PLATFORM_A, Parameter, "m", 0.1, "Platform dimension a of Eq. 3.2"),
-    real("platform_b", VR_PLATFORM_B, Parameter, "m", 0.1, "Platform dimension b of Eq. 3.2"),
-    real("rtol", VR_RTOL, Parameter, "1", 1.0e-4, "Relative tolerance of the integrator"),
+    real("x_in", VR_X_IN, Role::Input(InputId::X), "m", 0.0, "Proximal translation along the entry axis (+X), relative to the initial placement"),
+    real("theta_in", VR_THETA_IN, Role::Input(InputId::Theta), "rad", 0.0, "Proximal rotation about the entry axis (+X), relative to the initial placement"),
+    real("x_out", VR_X_OUT, Role::Output, "m", 0.0, "Tip displacement along the exit tangent since t = 0"),
+    real("theta_out", VR_THETA_OUT, Role::Output, "rad", 0.0, "Tip rotation about the exit tangent since t = 0 (unwrapped)"),
+    real("v_out", VR_V_OUT, Role::Output, "m/s", 0.0, "Tip velocity along the exit tangent"),
+    real("omega_out", VR_OMEGA_OUT, Role::Output, "rad/s", 0.0, "Tip angular velocity about the exit tangent"),
+    real("tip_x", VR_TIP_X, Role::Output, "m", 0.0, "Tip position, x (tube frame)"),
+    real("tip_y", VR_TIP_Y, Role::Output, "m", 0.0, "Tip position, y (tube frame)"),
+    real("tip_z", VR_TIP_Z, Role::Output, "m", 0.0, "Tip position, z (tube frame)"),
+    real("F_in", VR_F_IN, Role::Output, "N", 0.0, "Proximal axial force applied by the actuator, tension positive"),
+    real("M_in", VR_M_IN, Role::Output, "N.m", 0.0, "Proximal axial torque applied by the actuator about +X"),
+    real("F_prox_x", VR_F_PROX_X, Role::Output, "N", 0.0, "Force applied by the actuator at the proximal end, x"),
+    real("F_prox_y", VR_F_PROX_X + 1, Role::Output, "N", 0.0, "Force applied by the actuator at the proximal end, y"),
+    real("F_prox_z", VR_F_PROX_X + 2, Role::Output, "N", 0.0, "Force applied by the actuator at the proximal end, z"),
+    real("M_prox_x", VR_M_PROX_X, Role::Output, "N.m", 0.0, "Moment applied by the actuator at the proximal end, x"),
+    real("M_prox_y", VR_M_PROX_X + 1, Role::Output, "N.m", 0.0, "Moment applied by the actuator at the proximal end, y"),
+    real("M_prox_z", VR_M_PROX_X + 2, Role::Output, "N.m", 0.0, "Moment applied by the actuator at the proximal end, z"),
+    real("F_out", VR_F_OUT, Role::Output, "N", 0.0, "Distal axial force: tip spring force, or axial force in the last element without a spring"),
+    real("F_platform_x", VR_F_PLATFORM_X, Role::Output, "N", 0.0, "Force of the wire on the tube, x"),
+    real("F_platform_y", VR_F_PLATFORM_X + 1, Role::Output, "N", 0.0, "Force of the wire on the tube, y"),
+    real("F_platform_z", VR_F_PLATFORM_X + 2, Role::Output, "N", 0.0, "Force of the wire on the tube, z"),
+    real("M_platform_x", VR_M_PLATFORM_X, Role::Output, "N.m", 0.0, "Moment of the wire on the tube about the platform origin, x"),
+    real("M_platform_y", VR_M_PLATFORM_X + 1, Role::Output, "N.m", 0.0, "Moment of the wire on the tube about the platform origin, y"),
+    real("M_platform_z", VR_M_PLATFORM_X + 2, Role::Output, "N.m", 0.0, "Moment of the wire on the tube about the platform origin, z"),
+    real("F_cell_1", VR_F_CELL_1, Role::Output, "N", 0.0, "Load cell 1 force, F_n = A^-1 F_x (Eq. 3.2)"),
+    real("F_cell_2", VR_F_CELL_1 + 1, Role::Output, "N", 0.0, "Load cell 2 force (Eq. 3.2)"),
+    real("F_cell_3", VR_F_CELL_1 + 2, Role::Output, "N", 0.0, "Load cell 3 force (Eq. 3.2)"),
+    real("F_cell_4", VR_F_CELL_1 + 3, Role::Output, "N", 0.0, "Load cell 4 force (Eq. 3.2)"),
+    real("F_cell_5", VR_F_CELL_1 + 4, Role::Output, "N", 0.0, "Load cell 5 force (Eq. 3.2)"),
+    real("F_cell_6", VR_F_CELL_1 + 5, Role::Output, "N", 0.0, "Load cell 6 force (Eq. 3.2)"),
+    Variable { name: "contact_count", vr: VR_CONTACT_COUNT, var_type: VarType::Integer, causality: Causality::Output, role: Role::Output, unit: "", start: 0.0, description: "Number of contact points in contact with the wall" },
+    real("max_contact_force", VR_MAX_CONTACT_FORCE, Role::Output, "N", 0.0, "Largest contact force at one integration point"),
+    real("max_bending_stress", VR_MAX_BENDING_STRESS, Role::Output, "Pa", 0.0, "Largest bending stress in the wire"),
+    real("friction_energy", VR_FRICTION_ENERGY, Role::Output, "J", 0.0, "Energy dissipated by friction since t = 0"),
+    Variable { name: "scene_file", vr: VR_SCENE_FILE, var_type: VarType::String, causality: Causality::Parameter, role: Role::SceneFile, unit: "", start: 0.0, description: "Scene file (JSON); empty: the default scene in resources/, a relative path is looked up in resources/" },
+    real("mu", VR_MU, Role::Param(Param::Mu), "1", 0.2, "Coefficient of friction (Eq. 4.17)"),
+    real("c_v", VR_C_V, Role::Param(Param::CV), "s/m", 1.0e3, "Velocity coefficient of the friction law (Eq. 4.17)"),
+    real("wall_stiffness", VR_WALL_STIFFNESS, Role::Param(Param::WallStiffness), "N/m2", 2.0e4, "Wall stiffness k per unit length (Eq. 4.16)"),
+    real("wall_damping", VR_WALL_DAMPING, Role::Param(Param::WallDamping), "N.s/m2", 10.0, "Wall damping c_w per unit length (Eq. 4.16)"),
+    real("tube_inner_radius", VR_TUBE_INNER_RADIUS, Role::Param(Param::TubeInnerRadius), "m", 2.0e-3, "Tube inner radius r_a"),
+    real("wire_diameter", VR_WIRE_DIAMETER, Role::Param(Param::WireDiameter), "m", 0.5e-3, "Wire diameter"),
+    real("wire_length", VR_WIRE_LENGTH, Role::Param(Param::WireLength), "m", 0.571238898038469, "Wire length"),
+    real("E", VR_E, Role::Param(Param::YoungsModulus), "Pa", 200e9, "Young's modulus"),
+    real("G", VR_G, Role::Param(Param::ShearModulus), "Pa", 79e9, "Shear modulus"),
+    real("density", VR_DENSITY, Role::Param(Param::Density), "kg/m3", 7800.0, "Wire density"),
+    real("anisotropy_p", VR_ANISOTROPY_P, Role::Param(Param::AnisotropyP), "1", 0.0, "Bending anisotropy p: EI_y = (1+p)EI, EI_z = (1-p)EI"),
+    real("precurvature_radius", VR_PRECURVATURE_RADIUS, Role::Param(Param::PrecurvatureRadius), "m", 0.0, "Radius of the stress-free pre-curvature (0: straight wire)"),
+    real("bend_radius", VR_BEND_RADIUS, Role::Param(Param::BendRadius), "m", 0.3, "Radius of the single bend of the default tube"),
+    real("bend_angle", VR_BEND_ANGLE, Role::Param(Param::BendAngle), "rad", std::f64::consts::FRAC_PI_2, "Angle of the single bend of the default tube"),
+    real("entry_length", VR_ENTRY_LENGTH, Role::Param(Param::EntryLength), "m", 0.05, "Straight entry length of the default tube"),
+    real("exit_length", VR_EXIT_LENGTH, Role::Param(Param::ExitLength), "m", 0.1, "Straight exit length of the default tube"),
+    real("spring_stiffness", VR_SPRING_STIFFNESS, Role::Param(Param::SpringStiffness), "N/m", 120.0, "Tip spring stiffness k_sp (0: no spring)"),
+    real("spring_extension", VR_SPRING_EXTENSION, Role::Param(Param::SpringExtension), "m", 0.06, "Tip spring initial extension"),
+    real("tip_mass", VR_TIP_MASS, Role::Param(Param::TipMass), "kg", 0.0, "Lumped tip mass"),
+    real("tip_Jx", VR_TIP_JX, Role::Param(Param::TipJx), "kg.m2", 0.0, "Lumped tip inertia about the wire axis"),
+    real("tip_Jy", VR_TIP_JY, Role::Param(Param::TipJy), "kg.m2", 0.0, "Lumped tip inertia about the section y axis"),
+    real("tip_Jz", VR_TIP_JZ, Role::Param(Param::TipJz), "kg.m2", 0.0, "Lumped tip inertia about the section z axis"),
+    real("platform_a", VR_PLATFORM_A, Role::Param(Param::PlatformA), "m", 0.1, "Platform dimension a of Eq. 3.2"),
+    real("platform_b", VR_PLATFORM_B, Role::Param(Param::PlatformB), "m", 0.1, "Platform dimension b of Eq. 3.2"),
+    real("rtol", VR_RTOL, Role::Param(Param::Rtol), "1", 1.0e-4, "Relative tolerance of the integrator"),
 ];
 
 /// The variable with value reference `vr`, if any.
@@ -175,9 +241,61 @@ pub fn by_vr(vr: u32) -> Option<&'static Variable> {
     VARIABLES.iter().find(|v| v.vr == vr)
 }
 
+/// The column of an output (or input) in `outputs::COLUMNS`, found by name.
+pub fn column(v: &Variable) -> Option<usize> {
+    crate::outputs::COLUMNS
+        .iter()
+        .position(|(name, _)| *name == v.name)
+}
+
+/// The table entry of a parameter.
+pub fn param_variable(p: Param) -> &'static Variable {
+    VARIABLES
+        .iter()
+        .find(|v| v.role == Role::Param(p))
+        .expect("every parameter is in the table (tested)")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_parameter_is_in_the_table_once_in_order() {
+        let params: Vec<Param> = VARIABLES
+            .iter()
+            .filter_map(|v| match v.role {
+                Role::Param(p) => Some(p),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(params.len(), N_PARAMS);
+        for (k, p) in params.into_iter().enumerate() {
+            assert_eq!(p as usize, k, "{p:?}");
+            assert_eq!(param_variable(p).var_type, VarType::Real);
+        }
+    }
+
+    #[test]
+    fn outputs_columns_follow_the_table() {
+        // outputs::COLUMNS is time, then the inputs and the outputs in table order, same units.
+        let cols = crate::outputs::COLUMNS;
+        assert_eq!(cols[0], ("time", "s"));
+        let vars: Vec<&Variable> = VARIABLES
+            .iter()
+            .filter(|v| matches!(v.role, Role::Input(_) | Role::Output))
+            .collect();
+        assert_eq!(cols.len(), 1 + vars.len());
+        for (k, v) in vars.iter().enumerate() {
+            let unit = if v.var_type == VarType::Integer {
+                "1"
+            } else {
+                v.unit
+            };
+            assert_eq!(cols[k + 1], (v.name, unit), "column {}", k + 1);
+            assert_eq!(column(v), Some(k + 1));
+        }
+    }
 
     #[test]
     fn value_references_and_names_are_unique() {
