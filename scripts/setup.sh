@@ -2,7 +2,8 @@
 # Installs what the project needs on a fresh Debian machine with the Rust toolchain and Python 3:
 # Debian packages (as root, when missing: a C toolchain, python3-venv, and libclang-dev for the
 # FMI headers' bindings), and a Python venv in .venv with the pinned packages of
-# scripts/requirements.txt (fmpy, numpy, matplotlib, pytest).
+# scripts/requirements.txt (fmpy, numpy, matplotlib, pytest; cargo-zigbuild and ziglang for the
+# portable FMU binary).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 have_deb() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"; }

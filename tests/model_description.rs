@@ -71,7 +71,14 @@ fn xml_variables_agree_with_the_table() {
         .collect();
     assert_eq!(
         categories,
-        ["logEvents", "logStatusWarning", "logStatusError", "logAll"]
+        [
+            "logEvents",
+            "logStatusWarning",
+            "logStatusDiscard",
+            "logStatusError",
+            "logStatusFatal",
+            "logAll"
+        ]
     );
 
     let mv = child(root, "ModelVariables").expect("ModelVariables");
@@ -160,6 +167,28 @@ fn xml_variables_agree_with_the_table() {
             .map(|u| u.attribute("index").unwrap().parse().unwrap())
             .collect();
         assert_eq!(idx, output_indices, "ModelStructure/{section}");
+    }
+    // No output depends directly on an input (outputs change only in fmi2DoStep); initially every
+    // output depends on every parameter and on no input.
+    let parameter_indices: Vec<String> = VARIABLES
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Parameter)
+        .map(|(i, _)| (i + 1).to_string())
+        .collect();
+    for u in children(child(ms, "Outputs").unwrap(), "Unknown") {
+        assert_eq!(u.attribute("dependencies"), Some(""));
+        assert_eq!(u.attribute("dependenciesKind"), None);
+    }
+    for u in children(child(ms, "InitialUnknowns").unwrap(), "Unknown") {
+        let deps: Vec<&str> = u.attribute("dependencies").unwrap().split(' ').collect();
+        assert_eq!(deps, parameter_indices);
+        let kinds: Vec<&str> = u
+            .attribute("dependenciesKind")
+            .unwrap()
+            .split(' ')
+            .collect();
+        assert_eq!(kinds, vec!["dependent"; deps.len()]);
     }
 
     let de = child(root, "DefaultExperiment").expect("DefaultExperiment");

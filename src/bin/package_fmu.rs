@@ -1,10 +1,23 @@
 //! Builds the FMU: `<target>/fmu/InstrumentInTube.fmu`.
 //!
 //! ```text
-//! cargo run --release --bin package-fmu              # builds the cdylib, then packs
+//! cargo run --release --bin package-fmu              # builds the portable cdylib, then packs
 //! cargo run --release --bin package-fmu -- --no-build  # packs an already built cdylib
+//! cargo run --release --bin package-fmu -- --native    # the host's build (this machine's glibc)
 //! cargo run --release --bin package-fmu -- --out my.fmu
 //! ```
+//!
+//! **Portable binary (Linux).** By default the library is built with `cargo zigbuild` for
+//! [`PORTABLE_TARGET`], `x86_64-unknown-linux-gnu.2.17`: linked against the symbols of glibc 2.17
+//! (zig provides that glibc's stubs), the baseline of Rust's own x86_64 Linux target, so the FMU
+//! loads on any x86_64 Linux with glibc ≥ 2.17 (RHEL/CentOS 7 and later, Ubuntu 14.04 and later,
+//! Debian 8 and later). A build on this machine (`--native`) needs the build host's glibc (2.35
+//! for `hypot`, 2.34 for the pthread keys, 2.33 for `stat64`, …). `cargo-zigbuild` and `ziglang`
+//! come from PyPI (`scripts/requirements.txt`, installed into `.venv` by `scripts/setup.sh`);
+//! package-fmu uses `.venv/bin/cargo-zigbuild`, else the one on `PATH`.
+//! `fmpy_checks/test_binary.py` reads the packed library's dynamic symbols (`objdump -T`) and
+//! fails when it needs a glibc above 2.17 or exports anything but the FMI functions (the exports
+//! are restricted by the linker version script `src/fmi/exports.map`, passed by `build.rs`).
 //!
 //! `<target>` is `$CARGO_TARGET_DIR` when set, else the target directory this program was built
 //! into, else `./target`. The archive holds:
@@ -12,7 +25,9 @@
 //! * `modelDescription.xml`: `modelDescription/modelDescription.xml`, which must equal
 //!   `fmi::model_description::render()` (run `cargo run --bin gen-model-description` after changing
 //!   the value-reference table);
-//! * `binaries/linux64/InstrumentInTube.so`: `<target>/release/libinstrument_in_tube.so`;
+//! * `binaries/linux64/InstrumentInTube.so`:
+//!   `<target>/x86_64-unknown-linux-gnu/release/libinstrument_in_tube.so` (portable) or
+//!   `<target>/release/libinstrument_in_tube.so` (`--native`);
 //! * `resources/`: every `scenes/*.json`, and `resources/default_scene.json`, a copy of
 //!   `scenes/ch4_translation.json`;
 //! * `documentation/index.html`: the variable table, the sign conventions and the input interpolation.
@@ -41,20 +56,29 @@ compile_error!("package-fmu knows the FMI 2.0 platform folders linux64, darwin64
 /// The scene packed as `resources/default_scene.json`.
 const DEFAULT_SCENE: &str = "ch4_translation.json";
 
+/// The zigbuild target of the portable Linux binary: x86_64 with the glibc 2.17 baseline.
+const PORTABLE_TARGET: &str = "x86_64-unknown-linux-gnu.2.17";
+/// The folder under `<target>` where cargo puts the portable build.
+const PORTABLE_TARGET_DIR: &str = "x86_64-unknown-linux-gnu";
+
 struct Options {
     build: bool,
+    /// Pack the host's build instead of the portable one.
+    native: bool,
     out: Option<PathBuf>,
 }
 
 fn parse_args() -> Result<Options, String> {
     let mut opts = Options {
         build: true,
+        native: !cfg!(target_os = "linux"),
         out: None,
     };
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
             "--no-build" => opts.build = false,
+            "--native" => opts.native = true,
             "--out" | "-o" => {
                 opts.out = Some(PathBuf::from(
                     args.next().ok_or("--out needs a path".to_string())?,
@@ -62,8 +86,9 @@ fn parse_args() -> Result<Options, String> {
             }
             "-h" | "--help" => {
                 println!(
-                    "usage: package-fmu [--no-build] [--out PATH]\n\
-                     Builds the cdylib (cargo build --release --lib) and packs <target>/fmu/{MODEL_IDENTIFIER}.fmu"
+                    "usage: package-fmu [--no-build] [--native] [--out PATH]\n\
+                     Builds the cdylib (Linux: cargo zigbuild --release --lib --target {PORTABLE_TARGET}; \
+                     --native: cargo build --release --lib) and packs <target>/fmu/{MODEL_IDENTIFIER}.fmu"
                 );
                 std::process::exit(0);
             }
@@ -113,6 +138,90 @@ fn build_library(manifest_dir: &Path, target: &Path) -> Result<(), String> {
         Ok(())
     } else {
         Err(format!("cargo build --release --lib failed ({status})"))
+    }
+}
+
+/// `cargo-zigbuild`: the one of the project's venv, else the one on PATH.
+fn find_zigbuild(manifest_dir: &Path) -> Option<PathBuf> {
+    let venv = manifest_dir
+        .join(".venv")
+        .join("bin")
+        .join("cargo-zigbuild");
+    if venv.is_file() {
+        return Some(venv);
+    }
+    std::env::var_os("PATH").and_then(|paths| {
+        std::env::split_paths(&paths)
+            .map(|d| d.join("cargo-zigbuild"))
+            .find(|p| p.is_file())
+    })
+}
+
+/// Include folders for the FMI headers' bindings (`fmi-sys` runs bindgen): under zigbuild,
+/// libclang is pointed at zig's sysroot and no longer finds its own builtin headers (`stddef.h`)
+/// nor the C library's. The bindings are the FMI types only, the same for every glibc, so the
+/// host's headers serve.
+fn bindgen_includes() -> Option<String> {
+    let mut resource_dirs: Vec<PathBuf> = std::fs::read_dir("/usr/lib")
+        .ok()?
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with("llvm-"))
+        .flat_map(|e| {
+            std::fs::read_dir(e.path().join("lib/clang"))
+                .into_iter()
+                .flatten()
+        })
+        .flatten()
+        .map(|e| e.path().join("include"))
+        .filter(|p| p.join("stddef.h").is_file())
+        .collect();
+    resource_dirs.sort();
+    let builtin = resource_dirs.pop()?;
+    Some(format!(
+        "-I{} -I/usr/include/x86_64-linux-gnu -I/usr/include",
+        builtin.display()
+    ))
+}
+
+fn build_portable_library(manifest_dir: &Path, target: &Path) -> Result<(), String> {
+    let zigbuild = find_zigbuild(manifest_dir).ok_or(
+        "cargo-zigbuild not found (run scripts/setup.sh, which installs it into .venv from \
+         PyPI, or pass --native to pack a build for this machine's glibc)",
+    )?;
+    eprintln!("package-fmu: cargo zigbuild --release --lib --target {PORTABLE_TARGET}");
+    let mut cmd = Command::new(&zigbuild);
+    cmd.arg("zigbuild")
+        .arg("--release")
+        .arg("--lib")
+        .arg("--target")
+        .arg(PORTABLE_TARGET)
+        .arg("--manifest-path")
+        .arg(manifest_dir.join("Cargo.toml"))
+        .env("CARGO_TARGET_DIR", target);
+    // zig itself comes from the `ziglang` package of the same venv (python3 -m ziglang).
+    if let Some(bin) = zigbuild.parent() {
+        let path = std::env::var_os("PATH").unwrap_or_default();
+        let mut dirs = vec![bin.to_path_buf()];
+        dirs.extend(std::env::split_paths(&path));
+        if let Ok(joined) = std::env::join_paths(dirs) {
+            cmd.env("PATH", joined);
+        }
+    }
+    let var = format!("BINDGEN_EXTRA_CLANG_ARGS_{PORTABLE_TARGET_DIR}");
+    if std::env::var_os(&var).is_none() {
+        if let Some(args) = bindgen_includes() {
+            cmd.env(&var, args);
+        }
+    }
+    let status = cmd
+        .status()
+        .map_err(|e| format!("cannot run {}: {e}", zigbuild.display()))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!(
+            "cargo zigbuild --release --lib --target {PORTABLE_TARGET} failed ({status})"
+        ))
     }
 }
 
@@ -169,17 +278,27 @@ fn package(opts: &Options) -> Result<PathBuf, String> {
         ));
     }
 
-    if opts.build {
+    if opts.build && opts.native {
         build_library(&manifest_dir, &target)?;
+    } else if opts.build {
+        build_portable_library(&manifest_dir, &target)?;
     }
     let (platform, lib_name, lib_ext) = PLATFORM;
-    let lib_path = target.join("release").join(lib_name);
+    let lib_path = if opts.native {
+        target.join("release").join(lib_name)
+    } else {
+        target
+            .join(PORTABLE_TARGET_DIR)
+            .join("release")
+            .join(lib_name)
+    };
     if !lib_path.is_file() {
         return Err(format!(
-            "{} is missing: run cargo build --release --lib first",
+            "{} is missing: build it first (package-fmu without --no-build)",
             lib_path.display()
         ));
     }
+    eprintln!("package-fmu: packing {}", lib_path.display());
     let lib = read(&lib_path)?;
     if !lib.windows(b"fmi2DoStep".len()).any(|w| w == b"fmi2DoStep") {
         eprintln!(

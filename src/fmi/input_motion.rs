@@ -10,6 +10,22 @@
 //! where the integrator ends its steps anyway, by O(h·jerk) with second-order extrapolation (a
 //! first-order slope would make it jump by O(ẍ) at every point and cost many rejected steps).
 //! For inputs that are polynomials of degree ≤ 2 the path is exact.
+//!
+//! **Start-up.** The wire starts at rest in static equilibrium at the initial placement, so the
+//! path starts there too (position 0, velocity 0), whatever the master's input does at the start
+//! time t₀: a value ≠ 0 set during initialisation, or an input that already moves at t₀ (a sine
+//! from t = 0 has the velocity Aω there). The path joins the input over the start-up
+//! [t₀, t₀ + [`START_UP`]] (10 ms): in each step that ends inside it, the mismatch between the path
+//! and the extrapolated input (position and velocity) is blended out by a C¹ cubic that vanishes
+//! at t₀ + 10 ms instead of at the end of the step; from the first step that reaches
+//! t₀ + 10 ms on, the path is the one described above. So the start no longer depends on the
+//! communication step: a velocity jump of the input at t₀ is spread over 10 ms instead of one
+//! step (whose acceleration of the wire, ~Aω/h, made F_in spike in the first step), and a run with
+//! 1 ms steps follows the same path as one with 0.1 ms steps. With input derivatives the mismatch
+//! is known at t₀; without them the slope is known from the second communication point on (one
+//! step later), and that step's mismatch is blended out by t₀ + 10 ms likewise. A first step
+//! longer than 10 ms joins the input by its end. Measured on the default scene in
+//! `tests/input_start.rs`.
 
 use crate::inputs::MotionSample;
 use crate::model::{MotionSource, ProximalMotion};
@@ -160,13 +176,32 @@ impl InputChannel {
             (None, None, Some((_, dd))) => 2.0 * dd,
             _ => 0.0,
         };
+        // The input extrapolated over the step: q(t + s) = value + slope s + ½ acc s².
+        let (mut p1, mut v1) = (self.value + slope * h + 0.5 * acc * h * h, slope + acc * h);
+        if t + h < self.start_up_end {
+            // Start-up: the path's mismatch with the extrapolated input at t (position, velocity)
+            // is blended out by a cubic that reaches zero, with zero slope, at the end of the
+            // start-up rather than at the end of this step. Path = q + blend is a cubic on the
+            // step, so the segment below follows it exactly.
+            let blend = HermiteSegment {
+                t0: t,
+                h: self.start_up_end - t,
+                p0: self.position - self.value,
+                v0: self.velocity - slope,
+                p1: 0.0,
+                v1: 0.0,
+            }
+            .sample(t + h);
+            p1 += blend.position;
+            v1 += blend.velocity;
+        }
         HermiteSegment {
             t0: t,
             h,
             p0: self.position,
             v0: self.velocity,
-            p1: self.value + slope * h + 0.5 * acc * h * h,
-            v1: slope + acc * h,
+            p1,
+            v1,
         }
     }
 
