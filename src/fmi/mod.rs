@@ -335,7 +335,13 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
             return comp.error(func, "categories is null");
         };
         if cats.is_empty() {
-            comp.categories = [comp.logging_on; LogCategory::ALL.len()];
+            // All categories; switching logging off keeps the failure reasons (they are off only
+            // when named explicitly).
+            for c in LogCategory::ALL {
+                if comp.logging_on || !c.reports_failure() {
+                    comp.categories[c as usize] = comp.logging_on;
+                }
+            }
             return OK;
         }
         for &cat in cats {
