@@ -3,7 +3,8 @@
 # Debian packages (as root, when missing: a C toolchain, python3-venv, and libclang-dev for the
 # FMI headers' bindings), and a Python venv in .venv with the pinned packages of
 # scripts/requirements.txt (fmpy, numpy, matplotlib, pytest; cargo-zigbuild and ziglang for the
-# portable FMU binary).
+# portable FMU binary; libcosimpy, a second FMI master), then FMI++ (a third master, built from its
+# PyPI sdist by scripts/install_fmipp.sh; swig and Boost are the Debian packages it needs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 have_deb() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"; }
@@ -13,6 +14,10 @@ command -v python3 >/dev/null 2>&1 || need_apt+=(python3)
 python3 -c "import venv, ensurepip" >/dev/null 2>&1 || need_apt+=(python3-venv)
 if command -v dpkg-query >/dev/null 2>&1; then
   have_deb libclang-dev || need_apt+=(libclang-dev)
+  # FMI++ (fmpy_checks/test_other_masters.py) is built from source: scripts/install_fmipp.sh.
+  for p in swig libboost-filesystem-dev libboost-system-dev; do
+    have_deb "$p" || need_apt+=("$p")
+  done
 fi
 if [ ${#need_apt[@]} -gt 0 ]; then
   if [ "$(id -u)" = 0 ]; then
@@ -27,3 +32,4 @@ if [ ! -x .venv/bin/python ]; then
   python3 -m venv .venv
 fi
 .venv/bin/python -m pip install -q --disable-pip-version-check -r scripts/requirements.txt
+bash scripts/install_fmipp.sh
