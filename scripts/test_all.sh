@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Sets up and runs every check: formatting, clippy (warnings are errors), the Rust unit and
+# Sets up and runs every check: formatting, clippy and rustdoc (warnings are errors), the Rust unit and
 # integration tests (release profile: the physics tests integrate seconds of simulated time), then
 # packages the FMU and runs the fmpy checks against it (fmpy_checks/). pytest collecting no test
 # (exit code 5) fails the run like any other failure.
@@ -8,6 +8,7 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cargo fmt --check
 cargo clippy --all-targets -- -D warnings
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --quiet
 cargo test --release
 fmu=$(cargo run --quiet --release --bin package-fmu | tail -n 1)
 echo "FMU: $fmu"

@@ -148,7 +148,7 @@ pub struct LoadCells {
 }
 
 impl LoadCells {
-    /// The matrix A of Eq. 3.2 for platform dimensions a, b [m].
+    /// The matrix A of Eq. 3.2 for platform dimensions a, b \[m\].
     pub fn matrix(a: f64, b: f64) -> Matrix6<f64> {
         Matrix6::from_row_slice(&[
             0.0, 0.0, 0.0, -1.0, -1.0, 0.0, //

@@ -107,7 +107,7 @@ impl MotionSource for StepMotion {
     }
 }
 
-/// Duration of the start-up [s]: a run starts at rest, and the proximal path joins the master's
+/// Duration of the start-up \[s\]: a run starts at rest, and the proximal path joins the master's
 /// input by `start time + START_UP` (or by the end of the first step if that is later).
 pub const START_UP: f64 = 0.01;
 
@@ -125,7 +125,7 @@ pub struct InputChannel {
     /// Where the prescribed path currently is (position, velocity).
     pub position: f64,
     pub velocity: f64,
-    /// End of the start-up [s]: until then a mismatch between the path and the extrapolated input
+    /// End of the start-up \[s\]: until then a mismatch between the path and the extrapolated input
     /// is blended out toward this instant rather than over one step.
     pub start_up_end: f64,
 }

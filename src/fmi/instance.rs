@@ -57,9 +57,9 @@ pub struct Setup {
     pub params_set: Vec<bool>,
     /// The `scene_file` parameter.
     pub scene_file: String,
-    /// Start time of the experiment [s].
+    /// Start time of the experiment \[s\].
     pub start_time: f64,
-    /// Stop time of the experiment [s], if defined.
+    /// Stop time of the experiment \[s\], if defined.
     pub stop_time: Option<f64>,
 }
 
@@ -99,9 +99,9 @@ pub struct Instance {
     pub resources: Option<PathBuf>,
     pub model_state: ModelState,
     pub setup: Setup,
-    /// Current communication point [s].
+    /// Current communication point \[s\].
     pub time: f64,
-    /// The input channels, indexed by [`InputId`].
+    /// The input channels, indexed by [`InputId`](super::variables::InputId).
     pub inputs: [InputChannel; 2],
     pub sim: Option<Simulation>,
     pub outputs: Outputs,
@@ -535,7 +535,7 @@ fn apply_param(scene: &mut Scene, p: Param, v: f64) -> Result<(), &'static str> 
 }
 
 const STATE_MAGIC: &[u8; 4] = b"IITF";
-/// Version of the serialized FMU state layout ([`StateData`]).
+/// Version of the serialized FMU state layout (the `StateData` struct of this module).
 pub const STATE_VERSION: u32 = 3;
 
 /// The serde form of an [`InstanceState`].

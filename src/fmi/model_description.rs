@@ -110,7 +110,9 @@ pub const INPUT_INTERPOLATION: &str = "Within a communication step the proximal 
 cubic Hermite from the current proximal position and velocity to the value set at the \
 communication point extrapolated over the step with the input derivative \
 (fmi2SetRealInputDerivatives, order 1 and 2) or, without it, the finite-difference slope of the \
-last two set values; positions and velocities never jump.";
+last two set values; positions and velocities never jump. The run starts at rest at the initial \
+placement: an input that is not zero or already moves at the start time is joined smoothly over \
+the first 10 ms (or the first step, if longer).";
 
 /// The FMI causality attribute.
 pub fn causality_name(c: Causality) -> &'static str {

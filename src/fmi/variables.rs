@@ -20,7 +20,7 @@ pub enum Causality {
     Output,
 }
 
-/// The two inputs: the prescribed proximal translation [m] and rotation [rad].
+/// The two inputs: the prescribed proximal translation \[m\] and rotation \[rad\].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum InputId {
     X = 0,
