@@ -1,4 +1,4 @@
-//! Work-precision benchmark of the engine (issue 5, items 1 and 2), a `harness = false` bench:
+//! Work-precision benchmark of the engine, a `harness = false` bench:
 //!
 //! ```text
 //! cargo bench --bench work_precision -- [--quick] [--budget SECONDS] [--out DIR] [FILTER …]

@@ -185,7 +185,7 @@ def simulate_with_derivatives(unzipdir, model_description):
     return run
 
 
-# --- long validation variants (issue 4): skipped unless pytest runs with --long -----------------
+# --- long validation variants: skipped unless pytest runs with --long -----------------
 def pytest_addoption(parser):
     parser.addoption(
         "--long",

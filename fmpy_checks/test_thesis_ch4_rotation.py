@@ -1,4 +1,4 @@
-"""Thesis validation, chapter 4 in rotation (issue 4, cases 5, 6, 7 and 9), through the packed FMU.
+"""Thesis validation, chapter 4 in rotation (cases 5, 6, 7 and 9 of docs/VALIDATION.md), through the packed FMU.
 
 Every run drives the FMU with fmpy (`thesis.simulate`): the scene is picked with `scene_file`, the
 parameters (mu, anisotropy_p, precurvature_radius) are start values, theta_in(t) is an fmpy input

@@ -1,4 +1,4 @@
-"""Thesis validation, chapter 4 in translation (issue 4, cases 3, 4 and 8), through the packed FMU.
+"""Thesis validation, chapter 4 in translation (cases 3, 4 and 8 of docs/VALIDATION.md), through the packed FMU.
 
 Every run drives the FMU with fmpy (`thesis.simulate`): the scene is picked with `scene_file`, the
 parameters are start values, x_in(t) is an fmpy input signal sampled at the 1 ms communication step.

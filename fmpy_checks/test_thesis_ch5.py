@@ -1,4 +1,4 @@
-"""Thesis validation, chapter 5 (combined rotation + translation; issue 4, cases 10 and 11), through
+"""Thesis validation, chapter 5 (combined rotation + translation; cases 10 and 11 of docs/VALIDATION.md), through
 the packed FMU.
 
 Every run drives the FMU with fmpy (`thesis.simulate`): scene `ch5_combined.json` (Tables 5.1, 5.2: SS

@@ -1,4 +1,4 @@
-"""Shared helpers of the thesis validation suite (fmpy_checks/test_thesis_*.py, issue 4).
+"""Shared helpers of the thesis validation suite (fmpy_checks/test_thesis_*.py).
 
 Every case drives the packed FMU through fmpy exactly as a user's test would: the scene is chosen
 with the `scene_file` parameter (a file in the FMU's resources/, i.e. scenes/), parameters are fmpy

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The work-precision benchmark (issue 5): sets up (scripts/setup.sh), builds the bench target, runs
+# The work-precision benchmark: sets up (scripts/setup.sh), builds the bench target, runs
 # `cargo bench --bench work_precision` pinned to one core (taskset -c ${BENCH_CPU:-0}; release
 # profile), and draws the log-log diagram of run time against error with scripts/plot_benchmarks.py.
 #

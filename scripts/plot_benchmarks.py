@@ -105,7 +105,7 @@ def free_wire_panel(ax, rows):
                 ax.plot(err, t, "^", color="tab:red")
                 ax.annotate(r["variant"], (err, t), fontsize=7, xytext=(3, -9), textcoords="offset points")
     ax.plot([], [], "o", color="tab:blue", label="ours (CPU time)")
-    ax.plot([], [], "^", color="tab:red", label="peers (issue 5, wall time, n = 40)")
+    ax.plot([], [], "^", color="tab:red", label="peers (wall time, n = 40)")
     ax.axhline(0.1, color="k", linestyle=":", linewidth=1, label="10x real time")
     ax.axvline(1e-3, color="k", linestyle="--", linewidth=1, label="1 mm")
     ax.set_xscale("log")

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The full seeded stress test (issue 5, item 4) and its report, docs/stress.md.
+# The full seeded stress test and its report, docs/stress.md.
 #
 # Runs the #[ignore]d test `stress_full` of tests/stress.rs: 500 random scenes with their full
 # input schedules, then 600 s of the default scene, every run through the FMU's FMI 2.0 functions

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The full thesis validation (issue 4): every case of fmpy_checks/test_thesis_*.py including the
+# The full thesis validation: every case of fmpy_checks/test_thesis_*.py including the
 # long variants (pytest --long), then docs/VALIDATION.md from the recorded rows. Sets itself up like
 # the other commands (scripts/setup.sh: apt packages, .venv).
 set -euo pipefail

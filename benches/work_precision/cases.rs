@@ -1,4 +1,4 @@
-//! The benchmark's scenes and, per scene, its list of **variants** (the hook of issue 5 item 3:
+//! The benchmark's scenes and, per scene, its list of **variants** (the hook of the reductions table:
 //! each fidelity reduction — planar model, quasi-static mode, broad phase, Jacobian reuse — is one
 //! more [`Variant`] whose `apply` edits the scene; the harness runs every variant's tolerance
 //! sweep against that variant's own reference and prints it as more rows).
@@ -9,7 +9,7 @@
 use super::metrics::TargetMetric;
 use instrument_in_tube::scene::{Scene, Switch};
 
-/// Relative tolerances of the implicit sweep (issue 5: 1e-2 … 1e-7).
+/// Relative tolerances of the implicit sweep (1e-2 … 1e-7).
 pub const IMPLICIT_TOLS: &[f64] = &[1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7];
 /// A shorter implicit sweep for the secondary variants.
 pub const IMPLICIT_TOLS_SHORT: &[f64] = &[1e-2, 1e-4, 1e-6];

@@ -1,4 +1,4 @@
-//! "Skip what a scene doesn't need" (issue 5, item 3): every switchable reduction of `fidelity`
+//! "Skip what a scene doesn't need": every switchable reduction of `fidelity`
 //! on and off on a scene where it applies, at the scene's own tolerances. Each pair differs in
 //! that one switch only (the others stay as the scene has them); the table gives both runs' CPU
 //! time, steps and tangent evaluations, the speed-up, and how far the two runs' outputs are apart
@@ -206,7 +206,7 @@ pub fn run_all(
 pub fn markdown(out: &mut String, rows: &[ReductionRow]) {
     use super::report::{fmt_e, fmt_g};
     use std::fmt::Write;
-    let _ = writeln!(out, "### Reductions on and off (issue 5, item 3)\n");
+    let _ = writeln!(out, "### Reductions on and off\n");
     let _ = writeln!(
         out,
         "Each pair differs in one `fidelity` switch (`on` / `off`); both at the scene's tolerances. Speed-up = CPU time off / CPU time on. Difference = relative RMS of the reduced run's output against the full run's over the sample grid (\"–\": the signal is not excited). Not switchable, because they cost nothing when absent: friction terms when μ = 0, tip-spring / tip-mass / tip-inertia terms when the scene has none, damping terms when c_w = 0 and β = 0.\n"

@@ -79,7 +79,7 @@ pub struct FreeWireRow {
     pub run: Run,
     /// Tip (x, z) at t = 1 s [m].
     pub tip: Option<(f64, f64)>,
-    /// Distance of the tip from the issue's converged point [m].
+    /// Distance of the tip from the target's converged point [m].
     pub err_given: Option<f64>,
     /// Distance of the tip from our converged tip [m].
     pub err_ours: Option<f64>,
@@ -93,7 +93,7 @@ pub struct FreeWireResult {
     pub given: (f64, f64),
 }
 
-/// A peer code's figures on the free-wire test (measured on this machine, issue 5).
+/// A peer code's figures on the free-wire test (measured on this machine).
 pub struct Peer {
     pub code: &'static str,
     pub method: &'static str,
@@ -357,7 +357,7 @@ fn free_wire_markdown(out: &mut String, f: &FreeWireResult) {
     );
     let _ = writeln!(
         out,
-        "Ø0.5 mm, 0.8 m, E = 200 GPa, ρ = 7800 kg/m³, elastic, clamped horizontal at rest, g = 9.81 m/s² along −z, 1 s, no tube. Integrated from the straight wire at rest with the public integrators (`simulate_from_rest`: `Simulation::new` would first look for the static equilibrium). Tip error = distance in (x, z) at t = 1 s from the issue's converged point ({}, {}) m, and from our own converged tip{}.\n",
+        "Ø0.5 mm, 0.8 m, E = 200 GPa, ρ = 7800 kg/m³, elastic, clamped horizontal at rest, g = 9.81 m/s² along −z, 1 s, no tube. Integrated from the straight wire at rest with the public integrators (`simulate_from_rest`: `Simulation::new` would first look for the static equilibrium). Tip error = distance in (x, z) at t = 1 s from the target's converged point ({}, {}) m, and from our own converged tip{}.\n",
         f.given.0,
         f.given.1,
         match f.converged {
@@ -394,7 +394,7 @@ fn free_wire_markdown(out: &mut String, f: &FreeWireResult) {
     for p in PEERS {
         let _ = writeln!(
             out,
-            "| {} | {} | peer (issue 5, this machine) | dt {} | {} | – | – | – | {} | – | – | – | – | – | – | – | – | – | – | {} | – |",
+            "| {} | {} | peer (this machine) | dt {} | {} | – | – | – | {} | – | – | – | – | – | – | – | – | – | – | {} | – |",
             p.code,
             p.method,
             p.dt,
@@ -499,7 +499,7 @@ pub fn markdown(r: &Report) -> String {
         "Total benchmark wall time: {} s.\n",
         fmt_g(r.total_wall)
     );
-    let _ = writeln!(out, "### Targets (issue 5, item 2)\n");
+    let _ = writeln!(out, "### Speed and accuracy targets\n");
     let _ = writeln!(
         out,
         "| target | required | measured | met? |\n|---|---|---|---|"
