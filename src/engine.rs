@@ -61,7 +61,7 @@ pub struct Snapshot {
 }
 
 impl Snapshot {
-    /// Simulated time of the snapshot [s].
+    /// Simulated time of the snapshot \[s\].
     pub fn time(&self) -> f64 {
         self.state.t
     }
@@ -234,14 +234,14 @@ impl Simulation {
     pub fn model_mut(&mut self) -> &mut WireModel {
         &mut self.model
     }
-    /// Current time [s].
+    /// Current time \[s\].
     pub fn time(&self) -> f64 {
         self.state.t
     }
     pub fn nodes(&self) -> &NodeStates {
         &self.state.nodes
     }
-    /// Work done on the wire by the prescribed proximal motion since t = 0 [J].
+    /// Work done on the wire by the prescribed proximal motion since t = 0 \[J\].
     pub fn proximal_work(&self) -> f64 {
         self.state.quadrature[1]
     }
@@ -431,7 +431,7 @@ impl Simulation {
 /// factorisation, is smaller than (1 − λ/4) times the current one. This level function is invariant
 /// to the scaling of the equations, which matters here: the axial stiffness exceeds the bending
 /// stiffness by seven orders of magnitude, so a plain residual norm rejects good steps.
-/// Returns the link tensions λ [N] of an axially rigid wire (empty otherwise).
+/// Returns the link tensions λ \[N\] of an axially rigid wire (empty otherwise).
 pub fn static_equilibrium(
     model: &mut WireModel,
     nodes: &mut NodeStates,
@@ -447,9 +447,9 @@ const LINE_SEARCH_HALVINGS: usize = 10;
 /// Step limits of the static solver.
 #[derive(Debug, Clone, Copy)]
 pub struct StaticOptions {
-    /// Largest nodal displacement per iteration [m].
+    /// Largest nodal displacement per iteration \[m\].
     pub max_move: f64,
-    /// Largest nodal rotation per iteration [rad].
+    /// Largest nodal rotation per iteration \[rad\].
     pub max_turn: f64,
     pub max_iterations: usize,
 }

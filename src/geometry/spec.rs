@@ -12,11 +12,11 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum SegmentSpec {
-    /// A straight piece along the current tangent. `length` [m] > 0.
+    /// A straight piece along the current tangent. `length` \[m\] > 0.
     Line { length: f64 },
     /// A circular arc leaving tangentially from the current end point.
     ///
-    /// `radius` [m] > 0, `angle` [rad] in (0, 2π); the centre of curvature lies in the direction of
+    /// `radius` \[m\] > 0, `angle` \[rad\] in (0, 2π); the centre of curvature lies in the direction of
     /// `bend_direction` (any vector not parallel to the current tangent; its component normal to the
     /// tangent is used).
     Arc {
@@ -25,7 +25,7 @@ pub enum SegmentSpec {
         bend_direction: [f64; 3],
     },
     /// A 3-D cubic Bézier curve with control points P1..P4 given in absolute tube-frame coordinates
-    /// [m] (Eq. 2.10). P1 must coincide with the end of the previous segment and P2 − P1 must point
+    /// \[m\] (Eq. 2.10). P1 must coincide with the end of the previous segment and P2 − P1 must point
     /// along the current tangent, otherwise the chain is not tangent-continuous.
     Bezier { control_points: [[f64; 3]; 4] },
 }

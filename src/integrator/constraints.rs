@@ -3,7 +3,7 @@
 //! k = 0). This is how the wire is made axially rigid (the thesis suppresses elongation, §4.3).
 //!
 //! In the Newton matrices the unknowns are ordered in blocks of 7 per free node: (a, α, λ) with
-//! λ_k [N] the tension of link k. The constraint force on the wire is −Gᵀλ, G = ∂c/∂x with
+//! λ_k \[N\] the tension of link k. The constraint force on the wire is −Gᵀλ, G = ∂c/∂x with
 //! c_k = |x_k − x_{k−1}| − l_k; its derivative brings the geometric stiffness λ_k·H_k,
 //! H = (I − e eᵀ)/l, of each tensioned link.
 

@@ -27,7 +27,7 @@ pub use system::{spatial_inertia, MechanicalSystem, NodeStates, QuadratureRates,
 use crate::scene::SolverParams;
 use nalgebra::Vector3;
 
-/// Length [m] converting the position tolerance into a rotation tolerance (rad = m / this) and the
+/// Length \[m\] converting the position tolerance into a rotation tolerance (rad = m / this) and the
 /// velocity tolerance into an angular-velocity tolerance.
 pub const ROTATION_TOLERANCE_LENGTH: f64 = 0.01;
 
@@ -40,9 +40,9 @@ pub struct IntegratorState {
     /// Integrals of the system's quadrature rates (for the wire: [friction work, work done by the
     /// prescribed proximal motion] in J).
     pub quadrature: QuadratureRates,
-    /// Proposed size of the next step [s].
+    /// Proposed size of the next step \[s\].
     pub h_next: f64,
-    /// Constraint forces λ_k [N] (link tensions) of the last accepted step; empty when the system
+    /// Constraint forces λ_k \[N\] (link tensions) of the last accepted step; empty when the system
     /// is unconstrained.
     pub lambda: Vec<f64>,
 }

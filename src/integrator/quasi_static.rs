@@ -3,7 +3,7 @@
 //! docs/quasi_static.md).
 //!
 //! Unknowns of a step from t to t + h: the node configurations (x, R) at t + h and, with distance
-//! constraints ([`super::constraints`]), the link tensions λ [N]. The velocities follow by the
+//! constraints ([`super::constraints`]), the link tensions λ \[N\]. The velocities follow by the
 //! backward (implicit Euler) difference on the node chart,
 //!
 //! v = (x − x_n)/h [m/s],   ω = ψ/h [rad/s] with R = exp(ψ)·R_n,
@@ -11,7 +11,7 @@
 //! (for R(τ) = exp(τψ/h)·R_n the spatial angular velocity is T(τψ/h)·ψ/h = ψ/h exactly), and the
 //! equations are the load balance without inertia
 //!
-//! f(t + h, x, R, v, ω) − Gᵀλ = 0 [N],   τ(t + h, x, R, v, ω) = 0 [N·m],   c(x) = 0 [m].
+//! f(t + h, x, R, v, ω) − Gᵀλ = 0 \[N\],   τ(t + h, x, R, v, ω) = 0 [N·m],   c(x) = 0 \[m\].
 //!
 //! Newton's method with the system's exact tangents K = ∂(f, τ)/∂(δx, δθ), C = ∂(f, τ)/∂(v, ω):
 //! the iteration matrix is −K − C/h (+ λ·H, the links' geometric stiffness), bordered by the

@@ -1,6 +1,6 @@
 //! The problem interface every integrator consumes: a mechanical system of rigid "nodes", each with
-//! a position x [m], an orientation R ∈ SO(3), a velocity v [m/s] and a spatial angular velocity
-//! ω [rad/s], a lumped mass m [kg] and a principal (body-frame) inertia J [kg·m²]. The equations are
+//! a position x \[m\], an orientation R ∈ SO(3), a velocity v [m/s] and a spatial angular velocity
+//! ω [rad/s], a lumped mass m \[kg\] and a principal (body-frame) inertia J [kg·m²]. The equations are
 //!
 //! m·v̇ = f(t, x, R, v, ω),   J_s·ω̇ + ω × J_s ω = τ(t, x, R, v, ω),   J_s = R·diag(J)·Rᵀ,
 //!
@@ -12,9 +12,9 @@ use crate::linalg::BlockTridiagonal;
 use crate::scene::PlaneOfMotion;
 use nalgebra::{Matrix3, Vector2, Vector3};
 
-/// Rates of the system's two scalar quadratures, integrated with the method's weights: [0] is
-/// system-defined (the wire's friction power [W]); [1] is the power delivered through the
-/// prescribed base node [W], to which the integrator adds the power of the first distance
+/// Rates of the system's two scalar quadratures, integrated with the method's weights: \[0\] is
+/// system-defined (the wire's friction power \[W\]); \[1\] is the power delivered through the
+/// prescribed base node \[W\], to which the integrator adds the power of the first distance
 /// constraint's force on the base, −λ₀e₀·v_base.
 pub type QuadratureRates = Vector2<f64>;
 
@@ -60,7 +60,7 @@ pub struct SystemError(pub String);
 pub trait MechanicalSystem {
     /// Number of free nodes.
     fn n_nodes(&self) -> usize;
-    /// Lumped mass of free node i [kg].
+    /// Lumped mass of free node i \[kg\].
     fn mass(&self, i: usize) -> f64;
     /// Principal inertia of free node i in its body frame [kg·m²].
     fn inertia(&self, i: usize) -> Vector3<f64>;

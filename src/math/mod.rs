@@ -1,8 +1,8 @@
 //! Rotations on SO(3) and small helpers shared by the model and the integrators.
 //!
 //! Nodal orientations are rotation matrices R (columns = the material directors e_x, e_y, e_z of the
-//! node, e_x along the wire). Increments are spatial rotation vectors ψ [rad]: R ← exp([ψ]×)·R, and the
-//! spatial angular velocity ω [rad/s] satisfies Ṙ = [ω]×·R. Within one time step the integrators work
+//! node, e_x along the wire). Increments are spatial rotation vectors ψ \[rad\]: R ← exp(\[ψ\]×)·R, and the
+//! spatial angular velocity ω [rad/s] satisfies Ṙ = \[ω\]×·R. Within one time step the integrators work
 //! in the chart R = exp(ψ)·R_n, where ω = T(ψ)·ψ̇ with T the left Jacobian of SO(3) ([`dexp`]).
 //! Functions are generic over `T: RealField` so that the same code runs on `f64` and on num-dual's
 //! dual numbers (exact first derivatives for the Newton Jacobian).
@@ -15,25 +15,25 @@ pub fn c<T: RealField>(x: f64) -> T {
     nalgebra::convert(x)
 }
 
-/// The skew-symmetric matrix [v]× with [v]×·w = v × w.
+/// The skew-symmetric matrix \[v\]× with \[v\]×·w = v × w.
 #[inline]
 pub fn skew<T: RealField + Copy>(v: &Vector3<T>) -> Matrix3<T> {
     let z = T::zero();
     Matrix3::new(z, -v.z, v.y, v.z, z, -v.x, -v.y, v.x, z)
 }
 
-/// exp([ψ]×), the rotation by |ψ| about ψ/|ψ|.
+/// exp(\[ψ\]×), the rotation by |ψ| about ψ/|ψ|.
 pub fn exp_so3(psi: &Vector3<f64>) -> Matrix3<f64> {
     Rotation3::from_scaled_axis(*psi).into_inner()
 }
 
-/// The rotation vector ψ with exp([ψ]×) = R (|ψ| ≤ π).
+/// The rotation vector ψ with exp(\[ψ\]×) = R (|ψ| ≤ π).
 pub fn log_so3(r: &Matrix3<f64>) -> Vector3<f64> {
     Rotation3::from_matrix_unchecked(*r).scaled_axis()
 }
 
 /// Left Jacobian T(ψ) of SO(3): for R(t) = exp(ψ(t))·R_n the spatial angular velocity is ω = T(ψ)·ψ̇.
-/// T(ψ) = I + (1 − cos θ)/θ²·[ψ]× + (θ − sin θ)/θ³·[ψ]×², θ = |ψ| (series below 1e-2 rad).
+/// T(ψ) = I + (1 − cos θ)/θ²·\[ψ\]× + (θ − sin θ)/θ³·\[ψ\]×², θ = |ψ| (series below 1e-2 rad).
 pub fn dexp(psi: &Vector3<f64>) -> Matrix3<f64> {
     let th2 = psi.norm_squared();
     let th = th2.sqrt();
@@ -50,7 +50,7 @@ pub fn dexp(psi: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 /// T(ψ)⁻¹·ω: the chart velocity ψ̇ for a spatial angular velocity ω.
-/// T⁻¹ = I − ½[ψ]× + (1/θ² − (1 + cos θ)/(2θ sin θ))·[ψ]×².
+/// T⁻¹ = I − ½\[ψ\]× + (1/θ² − (1 + cos θ)/(2θ sin θ))·\[ψ\]×².
 pub fn dexp_inv_apply(psi: &Vector3<f64>, omega: &Vector3<f64>) -> Vector3<f64> {
     let th2 = psi.norm_squared();
     let th = th2.sqrt();
@@ -73,7 +73,7 @@ pub fn orthonormalize(r: &Matrix3<f64>) -> Matrix3<f64> {
     Matrix3::from_columns(&[c0, c1, c2])
 }
 
-/// Rotation angle [rad] of `r` about the unit axis `axis` (swing–twist decomposition), in (−π, π].
+/// Rotation angle \[rad\] of `r` about the unit axis `axis` (swing–twist decomposition), in (−π, π].
 pub fn twist_angle(r: &Matrix3<f64>, axis: &Vector3<f64>) -> f64 {
     let q = nalgebra::UnitQuaternion::from_matrix(r);
     let proj = q.imag().dot(axis);

@@ -48,7 +48,7 @@ struct TubeContact {
 }
 
 /// Contact broad phase: where a site was when its closest point was last computed, and its
-/// distance x_n [m] from the centerline then. The distance to the centerline is 1-Lipschitz in
+/// distance x_n \[m\] from the centerline then. The distance to the centerline is 1-Lipschitz in
 /// the position, so while x_n + |P_o − position| < a the site is certainly in the no-contact
 /// region and its closest-point search is skipped: exact (a skipped site has zero load either way).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -79,13 +79,13 @@ impl TipSpringLoad {
 pub struct ContactSummary {
     /// Points in contact (F_n < 0).
     pub count: usize,
-    /// Largest contact force magnitude at one integration point [N].
+    /// Largest contact force magnitude at one integration point \[N\].
     pub max_force: f64,
-    /// Force of the wire on the tube [N] (tube frame).
+    /// Force of the wire on the tube \[N\] (tube frame).
     pub tube_force: Vector3<f64>,
     /// Moment of the wire on the tube about the platform origin [N·m].
     pub tube_moment: Vector3<f64>,
-    /// Power dissipated by friction [W].
+    /// Power dissipated by friction \[W\].
     pub friction_power: f64,
 }
 
@@ -108,7 +108,7 @@ impl TipTwist {
     }
 }
 
-/// Mechanical energy terms [J].
+/// Mechanical energy terms \[J\].
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Energy {
     pub kinetic: f64,
@@ -133,10 +133,10 @@ pub struct LoadReport {
     /// on node 0 (for an axially rigid wire, less the first link's tension, which the model does not
     /// know).
     pub actuator_wrench: (Vector3<f64>, Vector3<f64>),
-    /// Generalised stresses σ of every element [N].
+    /// Generalised stresses σ of every element \[N\].
     pub sigma: Vec<SVector<f64, 6>>,
     pub contact: ContactSummary,
-    /// Tip spring force magnitude k_sp·extension [N] (0 without spring).
+    /// Tip spring force magnitude k_sp·extension \[N\] (0 without spring).
     pub spring_force: f64,
 }
 
@@ -950,7 +950,7 @@ impl WireModel {
         self.twist.unwrapped = 0.0;
         self.twist.previous = 0.0;
     }
-    /// (unwrapped tip rotation [rad], last wrapped value [rad]).
+    /// (unwrapped tip rotation \[rad\], last wrapped value \[rad\]).
     pub fn tip_twist(&self) -> (f64, f64) {
         (self.twist.unwrapped, self.twist.previous)
     }
@@ -959,7 +959,7 @@ impl WireModel {
         self.twist.previous = previous;
     }
 
-    /// Sets a constant (dead) external force [N] and moment [N·m] on the tip node. A planar
+    /// Sets a constant (dead) external force \[N\] and moment [N·m] on the tip node. A planar
     /// model drops to 3-D when the load leaves its plane (a force along the normal, a moment
     /// about an in-plane axis).
     pub fn set_tip_load(&mut self, force: Vector3<f64>, moment: Vector3<f64>) {
@@ -988,7 +988,7 @@ impl WireModel {
         self.plane = plane;
     }
 
-    /// Mechanical energy at a state [J]: (kinetic, beam strain, wall contact potential, tip-spring
+    /// Mechanical energy at a state \[J\]: (kinetic, beam strain, wall contact potential, tip-spring
     /// potential). The contact potential is the mouth factor times the elastic part of Eq. 4.16
     /// integrated ([`ContactLaw::elastic_potential`]), times the site's weight.
     pub fn energy(&mut self, t: f64, s: &NodeStates) -> Energy {

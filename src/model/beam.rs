@@ -8,7 +8,7 @@
 //! gives zero strain and zero force. The element is co-rotational in effect: the deformation within
 //! an element is small (l_e/R_min ≤ 0.15 rad), the motion of the wire as a whole is arbitrary.
 //!
-//! Deformation modes [m] (Eq. 4.2): ε₁ = l − l₀ (elongation), ε₂ = l₀(e_z^p·e_y^q − e_y^p·e_z^q)/2
+//! Deformation modes \[m\] (Eq. 4.2): ε₁ = l − l₀ (elongation), ε₂ = l₀(e_z^p·e_y^q − e_y^p·e_z^q)/2
 //! (torsion), ε₃ = −l₀ e_l·e_z^p, ε₄ = l₀ e_l·e_z^q (bending about y), ε₅ = l₀ e_l·e_y^p,
 //! ε₆ = −l₀ e_l·e_y^q (bending about z).
 //!
@@ -33,9 +33,9 @@ use nalgebra::{Matrix3, RealField, SVector, Vector3};
 /// Constant data of one element.
 #[derive(Debug, Clone)]
 pub struct ElementProps {
-    /// Reference length l₀ [m].
+    /// Reference length l₀ \[m\].
     pub l0: f64,
-    /// Stress-free deformation ε⁰ [m] (zero unless the wire is pre-curved).
+    /// Stress-free deformation ε⁰ \[m\] (zero unless the wire is pre-curved).
     pub eps0: SVector<f64, 6>,
     /// EA/l₀ [N/m].
     pub k_axial: f64,
@@ -45,7 +45,7 @@ pub struct ElementProps {
     pub k_bend_y: f64,
     /// EI_z/l₀³ [N/m].
     pub k_bend_z: f64,
-    /// Kelvin–Voigt time constant β [s].
+    /// Kelvin–Voigt time constant β \[s\].
     pub damping: f64,
 }
 
@@ -146,7 +146,7 @@ pub fn deformation<T: RealField + Copy>(
     Deformation { eps, d }
 }
 
-/// Generalised loads on the element's nodes [f_p, m_p, f_q, m_q] (N, N·m) and the stresses σ [N].
+/// Generalised loads on the element's nodes [f_p, m_p, f_q, m_q] (N, N·m) and the stresses σ \[N\].
 /// `rates` are the nodal velocities (v_p, ω_p, v_q, ω_q) for the damping term (ignored if β = 0).
 pub fn element_loads<T: RealField + Copy>(
     props: &ElementProps,

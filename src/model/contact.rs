@@ -4,7 +4,7 @@
 //! translational velocity v_o [m/s] and angular velocity ω_o [rad/s]:
 //! - the base point P_c on the tube centerline and its unit tangent give the contact triad of Eq. 4.7:
 //!   e₁ = (P_o − P_c)/|P_o − P_c| (radial), e₂ = tangent (axial), e₃ = e₁ × e₂ (circumferential);
-//! - x_n = |P_o − P_c| [m], a = r_a − r_o, b = r_b − r_o, ξ = (x_n − a)/(b − a);
+//! - x_n = |P_o − P_c| \[m\], a = r_a − r_o, b = r_b − r_o, ξ = (x_n − a)/(b − a);
 //! - the contact-point velocity (Eq. 4.12) v = v_o + r_o ω_o × e₁, v_n = v·e₁, v_t its tangent-plane part;
 //! - the normal force (Eq. 4.16): 0 for x_n < a; −(k/2)(b − a)ξ² − c_w(3 − 2ξ)ξ²v_n for a ≤ x_n ≤ b;
 //!   −k(b − a)(ξ − ½) − c_w v_n beyond b; a positive (adhesive) value is replaced by zero. The elastic
@@ -13,7 +13,7 @@
 //! - the load on the wire at P_o (Eq. 4.19): F = F_n e₁ + F_t e_t and M = r_o e₁ × F.
 //!
 //! With distributed contact (nodes and midpoints, Simpson's rule) k [N/m²] and c_w [N·s/m²] are per
-//! unit length and each point's load is multiplied by its quadrature weight [m]; with nodal contact
+//! unit length and each point's load is multiplied by its quadrature weight \[m\]; with nodal contact
 //! (chapter 2) the weight is 1 and k [N/m], c_w [N·s/m].
 //!
 //! The functions are generic over the scalar so that dual numbers give the exact tangent. The
@@ -28,9 +28,9 @@ use nalgebra::{RealField, Vector3};
 /// The contact law's constants, already combined for one scene.
 #[derive(Debug, Clone, Copy)]
 pub struct ContactLaw {
-    /// a = r_a − r_o [m].
+    /// a = r_a − r_o \[m\].
     pub a: f64,
-    /// b = r_b − r_o [m].
+    /// b = r_b − r_o \[m\].
     pub b: f64,
     /// Wall stiffness k.
     pub k: f64,
@@ -40,18 +40,18 @@ pub struct ContactLaw {
     pub mu: f64,
     /// Velocity coefficient c_v [s/m].
     pub c_v: f64,
-    /// Wire radius r_o [m].
+    /// Wire radius r_o \[m\].
     pub r_o: f64,
-    /// Mouth length ℓ_m [m] at each tube end (0: sharp ends), see [`ContactLaw::mouth_factor`].
+    /// Mouth length ℓ_m \[m\] at each tube end (0: sharp ends), see [`ContactLaw::mouth_factor`].
     pub mouth_length: f64,
-    /// Tube length L [m] (arc length of the centerline).
+    /// Tube length L \[m\] (arc length of the centerline).
     pub tube_length: f64,
 }
 
 /// Load at one contact point and the quantities the outputs need.
 #[derive(Debug, Clone, Copy)]
 pub struct ContactLoad<T: RealField + Copy> {
-    /// Force on the wire at P_o [N] (already multiplied by the quadrature weight).
+    /// Force on the wire at P_o \[N\] (already multiplied by the quadrature weight).
     pub force: Vector3<T>,
     /// Moment on the wire about P_o [N·m] (weighted).
     pub moment: Vector3<T>,
@@ -59,7 +59,7 @@ pub struct ContactLoad<T: RealField + Copy> {
     pub e1: Vector3<T>,
     /// Normal force F_n (weighted, ≤ 0).
     pub f_n: T,
-    /// Power dissipated by friction [W] (weighted, ≥ 0).
+    /// Power dissipated by friction \[W\] (weighted, ≥ 0).
     pub friction_power: T,
     /// Sliding velocity v_t of the contact point in the tangent plane [m/s].
     pub slip: Vector3<T>,
@@ -204,7 +204,7 @@ impl ContactLaw {
     }
 
     /// The rounded mouths: the factor w(s) ∈ [0, 1] on the contact load of a point whose base point
-    /// is at arc length s [m]: smoothstep(d/ℓ_m) = u²(3 − 2u), u = d/ℓ_m, with d = min(s, L − s) the
+    /// is at arc length s \[m\]: smoothstep(d/ℓ_m) = u²(3 − 2u), u = d/ℓ_m, with d = min(s, L − s) the
     /// distance to the nearer tube end; 1 deeper than ℓ_m inside. C¹ in s, so a point crossing an
     /// end (the wire entering the tube while pressed against the wall) meets a load that grows
     /// continuously instead of a jump of k(b − a)(ξ − ½) that no step size resolves.

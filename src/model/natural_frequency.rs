@@ -1,6 +1,6 @@
 //! The quasi-static criterion (issue 5; docs/quasi_static.md): the lowest natural frequency f₁
-//! [Hz] of a [`MechanicalSystem`] linearised at a static state, the characteristic frequency
-//! [Hz] of the prescribed input profiles, and the decision `fidelity.quasi_static: "auto"` takes
+//! \[Hz\] of a [`MechanicalSystem`] linearised at a static state, the characteristic frequency
+//! \[Hz\] of the prescribed input profiles, and the decision `fidelity.quasi_static: "auto"` takes
 //! from them.
 //!
 //! **f₁.** Undamped small vibrations about the static state q*: M·q̈ = K·q (K = ∂(f, τ)/∂(δx, δθ)
@@ -66,7 +66,7 @@ const MAX_ITERATIONS: usize = 500;
 pub struct NaturalFrequency {
     /// Lowest eigenvalue ω₁² [1/s²] (negative: unstable state; ≈ 0: a free mode).
     pub omega_sq: f64,
-    /// f₁ = √ω₁²/(2π) [Hz], 0 when ω₁² ≤ 0.
+    /// f₁ = √ω₁²/(2π) \[Hz\], 0 when ω₁² ≤ 0.
     pub f1: f64,
     /// Inverse iterations done.
     pub iterations: usize,
@@ -237,7 +237,7 @@ pub fn lowest_natural_frequency<S: MechanicalSystem>(
     })
 }
 
-/// Characteristic frequency [Hz] of one input profile (module doc).
+/// Characteristic frequency \[Hz\] of one input profile (module doc).
 pub fn profile_frequency(p: &Profile) -> f64 {
     match p {
         Profile::Zero {} | Profile::Sine { .. } | Profile::CosineOffset { .. } => p.max_frequency(),
@@ -271,7 +271,7 @@ pub fn profile_frequency(p: &Profile) -> f64 {
     }
 }
 
-/// Highest characteristic frequency [Hz] of a run's translation and rotation profiles.
+/// Highest characteristic frequency \[Hz\] of a run's translation and rotation profiles.
 pub fn input_frequency(inputs: &InputSpec) -> f64 {
     profile_frequency(&inputs.translation).max(profile_frequency(&inputs.rotation))
 }
@@ -314,7 +314,7 @@ pub fn profile_peak_speed(p: &Profile) -> f64 {
 /// Ratio of the inertial force of the translation input to the load that dominates the wire's
 /// forces: M·2π·f_input·v_peak (the acceleration of a sine of the characteristic frequency and the
 /// input's peak speed, on the whole wire's mass ρA·L plus the tip mass) over the tip spring's
-/// preload k_sp·|extension| [N]. Infinite without a tip load: the forces are then the wire's own
+/// preload k_sp·|extension| \[N\]. Infinite without a tip load: the forces are then the wire's own
 /// friction, which the criterion does not estimate at t = 0 (measured: the unloaded chapter-4 wire,
 /// F_in ≈ 10 mN, is 25 % off quasi-statically at f₁/11). The rotation's inertia is not weighed.
 pub fn inertia_ratio(scene: &ValidatedScene) -> f64 {
@@ -342,9 +342,9 @@ pub fn inertia_ratio(scene: &ValidatedScene) -> f64 {
 /// The decision of `fidelity.quasi_static: "auto"`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Criterion {
-    /// Lowest natural frequency f₁ [Hz] at the initial static state.
+    /// Lowest natural frequency f₁ \[Hz\] at the initial static state.
     pub f1: f64,
-    /// Characteristic input frequency [Hz].
+    /// Characteristic input frequency \[Hz\].
     pub f_input: f64,
     /// The model dissipates ([`is_dissipative`]).
     pub dissipative: bool,

@@ -9,11 +9,11 @@ use nalgebra::Vector3;
 /// Cross-section and material of the wire, per unit length where it says so.
 #[derive(Debug, Clone)]
 pub struct WireParams {
-    /// Outer radius r_o [m].
+    /// Outer radius r_o \[m\].
     pub radius: f64,
-    /// Total length [m].
+    /// Total length \[m\].
     pub length: f64,
-    /// Axial stiffness EA [N].
+    /// Axial stiffness EA \[N\].
     pub ea: f64,
     /// Bending stiffness about the section's y axis, EI_y = (1+p)·EI [N·m²] (§4.3.2).
     pub ei_y: f64,
@@ -31,17 +31,17 @@ pub struct WireParams {
     pub rho_j: f64,
     /// Anisotropy p of Eq. 4.3.2, |p| < 1.
     pub anisotropy_p: f64,
-    /// Radius of the stress-free pre-curvature [m], if any. The wire is curved about its section
+    /// Radius of the stress-free pre-curvature \[m\], if any. The wire is curved about its section
     /// z axis in the plane spanned by its tangent and section y axis at t = 0.
     pub precurvature_radius: Option<f64>,
-    /// Arc length [m] along the (extended) centerline where the proximal end sits at t = 0 (may be
+    /// Arc length \[m\] along the (extended) centerline where the proximal end sits at t = 0 (may be
     /// negative: before the tube entry on the −X axis).
     pub proximal_arclength: f64,
-    /// Lengths l_0 of the elements, proximal to distal [m]; they sum to `length`.
+    /// Lengths l_0 of the elements, proximal to distal \[m\]; they sum to `length`.
     pub element_lengths: Vec<f64>,
     /// Suppress elongation (the thesis' choice in chapter 4, §4.3).
     pub axially_rigid: bool,
-    /// Stiffness-proportional (Kelvin–Voigt) damping time constant β [s]: σ_d = β·K·ε̇. 0 = none.
+    /// Stiffness-proportional (Kelvin–Voigt) damping time constant β \[s\]: σ_d = β·K·ε̇. 0 = none.
     pub structural_damping: f64,
 }
 
@@ -63,16 +63,16 @@ pub enum ContactPoints {
 #[derive(Debug, Clone)]
 pub struct TubeParams {
     pub centerline: Centerline,
-    /// r_a [m]: the transition zone starts when the wire surface reaches it.
+    /// r_a \[m\]: the transition zone starts when the wire surface reaches it.
     pub inner_radius: f64,
-    /// r_b − r_a [m] > 0.
+    /// r_b − r_a \[m\] > 0.
     pub transition: f64,
     /// k: N/m² for [`ContactPoints::NodesAndMidpoints`], N/m for [`ContactPoints::Nodes`].
     pub wall_stiffness: f64,
     /// c_w: N·s/m² or N·s/m, as `wall_stiffness`.
     pub wall_damping: f64,
     pub contact_points: ContactPoints,
-    /// ℓ_m [m] ≥ 0: length of the smoothed mouth at each end (0: sharp ends).
+    /// ℓ_m \[m\] ≥ 0: length of the smoothed mouth at each end (0: sharp ends).
     pub mouth_length: f64,
 }
 
@@ -90,7 +90,7 @@ pub struct ContactParams {
 pub struct TipSpring {
     /// k_sp [N/m] > 0.
     pub stiffness: f64,
-    /// Extension at t = 0 [m] (force k_sp·extension pulls the tip outward).
+    /// Extension at t = 0 \[m\] (force k_sp·extension pulls the tip outward).
     pub initial_extension: f64,
 }
 
@@ -98,7 +98,7 @@ pub struct TipSpring {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct TipParams {
     pub spring: Option<TipSpring>,
-    /// Lumped mass at the tip node [kg] ≥ 0.
+    /// Lumped mass at the tip node \[kg\] ≥ 0.
     pub mass: f64,
     /// Lumped principal inertia [J_x, J_y, J_z] in the tip node's material frame (x along the wire)
     /// [kg·m²] ≥ 0 (Tables 4.4, 5.2).
@@ -108,11 +108,11 @@ pub struct TipParams {
 /// The six-load-cell force-sensing platform of Eq. 3.2.
 #[derive(Debug, Clone, Copy)]
 pub struct PlatformParams {
-    /// a [m] ≠ 0 (Fig. 3.5).
+    /// a \[m\] ≠ 0 (Fig. 3.5).
     pub a: f64,
-    /// b [m] ≠ 0 (Fig. 3.5).
+    /// b \[m\] ≠ 0 (Fig. 3.5).
     pub b: f64,
-    /// Platform origin O in the tube frame [m]; the platform axes are the tube-frame axes.
+    /// Platform origin O in the tube frame \[m\]; the platform axes are the tube-frame axes.
     pub origin: Vector3<f64>,
 }
 
@@ -131,15 +131,15 @@ pub struct SolverParams {
     pub method: Method,
     /// Relative tolerance of the local error test.
     pub rtol: f64,
-    /// Absolute tolerance for positions [m] (rotations use `atol_position / radius`... see integrator docs).
+    /// Absolute tolerance for positions \[m\] (rotations use `atol_position / radius`... see integrator docs).
     pub atol_position: f64,
     /// Absolute tolerance for velocities [m/s].
     pub atol_velocity: f64,
-    /// First trial step [s].
+    /// First trial step \[s\].
     pub initial_step: f64,
-    /// Smallest step before the integrator gives up [s].
+    /// Smallest step before the integrator gives up \[s\].
     pub min_step: f64,
-    /// Largest step [s].
+    /// Largest step \[s\].
     pub max_step: f64,
     /// Newton iterations per stage before the step is retried smaller.
     pub max_newton_iterations: usize,
@@ -215,9 +215,9 @@ impl PlaneOfMotion {
 pub struct InputSpec {
     pub translation: Profile,
     pub rotation: Profile,
-    /// Simulated time [s] > 0.
+    /// Simulated time \[s\] > 0.
     pub duration: f64,
-    /// Output sampling interval [s] > 0.
+    /// Output sampling interval \[s\] > 0.
     pub output_interval: f64,
 }
 
