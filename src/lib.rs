@@ -23,6 +23,7 @@
 
 #![deny(unsafe_op_in_unsafe_fn, clippy::undocumented_unsafe_blocks)]
 
+pub mod codec;
 pub mod engine;
 
 /// Diagnostics on stderr, switched on by the environment variable `WIRE_DEBUG` (read once).

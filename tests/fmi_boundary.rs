@@ -9,86 +9,12 @@ use instrument_in_tube::fmi::variables as vars;
 use instrument_in_tube::fmi::*;
 use std::ffi::{CStr, CString};
 use std::ptr::{null, null_mut};
-use std::sync::{Mutex, OnceLock};
 
-/// Log messages captured from the FMU's logger: instance name, message, level (fmi-sys maps
-/// fmi2Discard to Trace, fmi2Error and fmi2Fatal to Error, fmi2OK to Info).
-static LOG: Mutex<Vec<(String, String, log::Level)>> = Mutex::new(Vec::new());
-
-struct Capture;
-impl log::Log for Capture {
-    fn enabled(&self, _: &log::Metadata) -> bool {
-        true
-    }
-    fn log(&self, r: &log::Record) {
-        LOG.lock()
-            .unwrap()
-            .push((r.target().to_owned(), r.args().to_string(), r.level()));
-    }
-    fn flush(&self) {}
-}
-
-fn install_logger() {
-    static ONCE: OnceLock<()> = OnceLock::new();
-    ONCE.get_or_init(|| {
-        log::set_logger(&Capture).unwrap();
-        log::set_max_level(log::LevelFilter::Trace);
-    });
-}
-
-fn messages(name: &str) -> Vec<String> {
-    LOG.lock()
-        .unwrap()
-        .iter()
-        .filter(|(n, _, _)| n == name)
-        .map(|(_, m, _)| m.clone())
-        .collect()
-}
-
-fn messages_at(name: &str, level: log::Level) -> Vec<String> {
-    LOG.lock()
-        .unwrap()
-        .iter()
-        .filter(|(n, _, l)| n == name && *l == level)
-        .map(|(_, m, _)| m.clone())
-        .collect()
-}
-
-fn callbacks() -> fmi2CallbackFunctions {
-    fmi2CallbackFunctions {
-        logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: null_mut(),
-    }
-}
-
-fn resources_uri() -> CString {
-    CString::new(format!("file://{}/scenes/", env!("CARGO_MANIFEST_DIR"))).unwrap()
-}
+mod common;
+use common::{instantiate_logging, messages, messages_at, serialize};
 
 fn instantiate(name: &str, guid: &str) -> fmi2Component {
     instantiate_logging(name, guid, true)
-}
-
-fn instantiate_logging(name: &str, guid: &str, logging_on: bool) -> fmi2Component {
-    install_logger();
-    let name = CString::new(name).unwrap();
-    let guid = CString::new(guid).unwrap();
-    let res = resources_uri();
-    let cb = Box::leak(Box::new(callbacks()));
-    unsafe {
-        fmi2Instantiate(
-            name.as_ptr(),
-            fmi2Type_fmi2CoSimulation,
-            guid.as_ptr(),
-            res.as_ptr(),
-            cb,
-            0,
-            logging_on as fmi2Boolean,
-        )
-    }
 }
 
 fn set_real(c: fmi2Component, vr: u32, v: f64) -> fmi2Status {
@@ -226,16 +152,8 @@ fn state_rollback_and_serialization_reproduce_outputs_bit_for_bit() {
         let again = run(c, 30, 60, 1e-3);
         assert_eq!(first, again, "get/set state rollback");
         // Serialize, then restore into a fresh, initialised instance.
-        let mut size = 0usize;
-        assert_eq!(
-            fmi2SerializedFMUstateSize(c, st, &mut size),
-            fmi2Status_fmi2OK
-        );
-        let mut buf = vec![0 as fmi2Byte; size];
-        assert_eq!(
-            fmi2SerializeFMUstate(c, st, buf.as_mut_ptr(), size),
-            fmi2Status_fmi2OK
-        );
+        let mut buf = serialize(c, st);
+        let size = buf.len();
         let d = instantiate("rollback2", GUID);
         assert_eq!(init(d, None), fmi2Status_fmi2OK);
         let mut st2: fmi2FMUstate = null_mut();
@@ -447,16 +365,8 @@ fn a_state_set_into_a_freshly_instantiated_instance_continues_bit_for_bit() {
     unsafe {
         let mut st: fmi2FMUstate = null_mut();
         assert_eq!(fmi2GetFMUstate(a, &mut st), fmi2Status_fmi2OK);
-        let mut size = 0usize;
-        assert_eq!(
-            fmi2SerializedFMUstateSize(a, st, &mut size),
-            fmi2Status_fmi2OK
-        );
-        let mut buf = vec![0 as fmi2Byte; size];
-        assert_eq!(
-            fmi2SerializeFMUstate(a, st, buf.as_mut_ptr(), size),
-            fmi2Status_fmi2OK
-        );
+        let buf = serialize(a, st);
+        let size = buf.len();
         let first = run(a, 30, 60, 1e-3);
 
         // A fresh instance: instantiated only, no experiment set up, no initialization.

@@ -13,63 +13,16 @@ use proptest::prelude::*;
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Mutex, OnceLock};
+use std::sync::OnceLock;
 
-static LOG: Mutex<Vec<(String, String)>> = Mutex::new(Vec::new());
-
-struct Capture;
-impl log::Log for Capture {
-    fn enabled(&self, _: &log::Metadata) -> bool {
-        true
-    }
-    fn log(&self, r: &log::Record) {
-        LOG.lock()
-            .unwrap()
-            .push((r.target().to_owned(), r.args().to_string()));
-    }
-    fn flush(&self) {}
-}
-
-fn messages(name: &str) -> Vec<String> {
-    LOG.lock()
-        .unwrap()
-        .iter()
-        .filter(|(n, _)| n == name)
-        .map(|(_, m)| m.clone())
-        .collect()
-}
+mod common;
+use common::{instantiate_logging, messages, serialize};
 
 /// A fresh, uniquely named instance (logging off: only failure reasons are sent).
 fn instantiate() -> (fmi2Component, String) {
-    static ONCE: OnceLock<()> = OnceLock::new();
-    ONCE.get_or_init(|| {
-        log::set_logger(&Capture).unwrap();
-        log::set_max_level(log::LevelFilter::Trace);
-    });
     static N: AtomicUsize = AtomicUsize::new(0);
     let name = format!("fuzz{}", N.fetch_add(1, Ordering::Relaxed));
-    let name_c = CString::new(name.clone()).unwrap();
-    let guid = CString::new(GUID).unwrap();
-    let res = CString::new(format!("file://{}/scenes/", env!("CARGO_MANIFEST_DIR"))).unwrap();
-    let cb = Box::leak(Box::new(fmi2CallbackFunctions {
-        logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: null_mut(),
-    }));
-    // SAFETY: valid NUL-terminated strings and callbacks that live for the whole test.
-    let c = unsafe {
-        fmi2Instantiate(
-            name_c.as_ptr(),
-            fmi2Type_fmi2CoSimulation,
-            guid.as_ptr(),
-            res.as_ptr(),
-            cb,
-            0,
-            0,
-        )
-    };
+    let c = instantiate_logging(&name, GUID, false);
     assert!(!c.is_null());
     (c, name)
 }
@@ -115,16 +68,7 @@ fn stepped_state() -> &'static Vec<u8> {
             }
             let mut st: fmi2FMUstate = null_mut();
             assert_eq!(fmi2GetFMUstate(c, &mut st), fmi2Status_fmi2OK);
-            let mut size = 0;
-            assert_eq!(
-                fmi2SerializedFMUstateSize(c, st, &mut size),
-                fmi2Status_fmi2OK
-            );
-            let mut buf = vec![0 as fmi2Byte; size];
-            assert_eq!(
-                fmi2SerializeFMUstate(c, st, buf.as_mut_ptr(), size),
-                fmi2Status_fmi2OK
-            );
+            let buf = serialize(c, st);
             fmi2FreeFMUstate(c, &mut st);
             fmi2FreeInstance(c);
             buf.into_iter().map(|b| b as u8).collect()

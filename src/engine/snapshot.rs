@@ -2,14 +2,15 @@
 //! the snapshot with SI values: time in s, positions in m, velocities in m/s and rad/s, link
 //! tensions in N, energies in J) and `postcard` for the bytes.
 //!
-//! [`Snapshot::to_bytes`] writes a header of its own, the magic `IITS` and [`SNAPSHOT_VERSION`]
-//! (u32, little endian), then the postcard payload. The FMU state (`src/fmi/instance.rs`) embeds
+//! [`Snapshot::to_bytes`] frames it with a header of its own (`src/codec.rs`): the magic `IITS`
+//! and [`SNAPSHOT_VERSION`], then the postcard payload. The FMU state (`src/fmi/instance.rs`) embeds
 //! [`SnapshotData`] under the FMU state's header and converts it with the same checks. Decoding checks what
 //! the bytes cannot be trusted with: every state value finite, the counts consistent, the iteration
 //! matrices of the right size (their pivot indices in range); [`super::Simulation::restore`]
 //! checks the node count against the model.
 
 use super::Snapshot;
+use crate::codec::Frame;
 use crate::geometry::ProjectionHint;
 use crate::integrator::tr_bdf2::StepperCache;
 use crate::integrator::{IntegratorState, NodeStates, QuadratureRates};
@@ -233,35 +234,23 @@ impl TryFrom<SnapshotData> for Snapshot {
     }
 }
 
+/// The framing of [`Snapshot::to_bytes`].
+const FRAME: Frame = Frame {
+    magic: SNAPSHOT_MAGIC,
+    version: SNAPSHOT_VERSION,
+    checksum: false,
+    what: "engine state",
+};
+
 impl Snapshot {
     /// The snapshot as bytes: magic, [`SNAPSHOT_VERSION`], then the postcard encoding.
     pub fn to_bytes(&self) -> Vec<u8> {
-        let mut out = Vec::new();
-        out.extend_from_slice(SNAPSHOT_MAGIC);
-        out.extend_from_slice(&SNAPSHOT_VERSION.to_le_bytes());
-        postcard::to_extend(&SnapshotData::from(self), out).expect("writing to a Vec cannot fail")
+        FRAME.encode(&SnapshotData::from(self))
     }
 
     /// Inverse of [`Snapshot::to_bytes`]; rejects a wrong magic or version, truncated or
     /// trailing bytes, and contents that fail the checks of the module doc.
     pub fn from_bytes(bytes: &[u8]) -> Result<Snapshot, String> {
-        if bytes.len() < 8 || &bytes[0..4] != SNAPSHOT_MAGIC {
-            return Err("not an InstrumentInTube engine state (bad magic)".into());
-        }
-        let version = u32::from_le_bytes([bytes[4], bytes[5], bytes[6], bytes[7]]);
-        if version != SNAPSHOT_VERSION {
-            return Err(format!(
-                "engine state version {version}, this FMU reads version {SNAPSHOT_VERSION}"
-            ));
-        }
-        let (data, rest) = postcard::take_from_bytes::<SnapshotData>(&bytes[8..])
-            .map_err(|e| format!("malformed engine state: {e}"))?;
-        if !rest.is_empty() {
-            return Err(format!(
-                "malformed engine state: {} trailing bytes",
-                rest.len()
-            ));
-        }
-        Snapshot::try_from(data)
+        Snapshot::try_from(FRAME.decode::<SnapshotData>(bytes)?)
     }
 }

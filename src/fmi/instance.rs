@@ -6,8 +6,8 @@
 //! [`Role`] says whether it is an input channel, an output column of `outputs::COLUMNS`, a Real
 //! parameter or the scene file. Units are those of the table (SI).
 //!
-//! The serialized FMU state is `IITF`, [`STATE_VERSION`] (u32, little endian), the postcard
-//! encoding of the instance's restorable part ([`InstanceState`]: state machine, time, inputs,
+//! The serialized FMU state (framed by `src/codec.rs`) is `IITF`, [`STATE_VERSION`] (u32, little
+//! endian), the postcard encoding of the instance's restorable part ([`InstanceState`]: state machine, time, inputs,
 //! outputs, parameters and scene file, the engine snapshot), then a CRC-32 of everything before it
 //! (u32, little endian). A state carries its parameters, so it can be set into a freshly
 //! instantiated instance: the simulation is built from them and the snapshot restored into it.
@@ -15,6 +15,7 @@
 use super::input_motion::{HermiteSegment, InputChannel, StepMotion};
 pub use super::states::ModelState;
 use super::variables::{self as vars, Param, Role, VarType, Variable, N_PARAMS};
+use crate::codec::Frame;
 use crate::engine::{Simulation, Snapshot, SnapshotData};
 use crate::geometry::SegmentSpec;
 use crate::outputs::{Outputs, COLUMNS};
@@ -538,6 +539,14 @@ const STATE_MAGIC: &[u8; 4] = b"IITF";
 /// Version of the serialized FMU state layout (the `StateData` struct of this module).
 pub const STATE_VERSION: u32 = 3;
 
+/// The framing of the serialized FMU state (`src/codec.rs`).
+const STATE_FRAME: Frame = Frame {
+    magic: STATE_MAGIC,
+    version: STATE_VERSION,
+    checksum: true,
+    what: "FMU state",
+};
+
 /// The serde form of an [`InstanceState`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct StateData {
@@ -554,7 +563,7 @@ struct StateData {
 impl InstanceState {
     /// The serialized FMU state (layout in the module doc).
     pub fn to_bytes(&self) -> Vec<u8> {
-        let data = StateData {
+        STATE_FRAME.encode(&StateData {
             model_state: self.model_state,
             time: self.time,
             last_successful_time: self.last_successful_time,
@@ -562,41 +571,14 @@ impl InstanceState {
             outputs: self.outputs.values(),
             setup: self.setup.clone(),
             snapshot: self.snapshot.as_ref().map(SnapshotData::from),
-        };
-        let mut out = Vec::new();
-        out.extend_from_slice(STATE_MAGIC);
-        out.extend_from_slice(&STATE_VERSION.to_le_bytes());
-        let mut out = postcard::to_extend(&data, out).expect("writing to a Vec cannot fail");
-        let crc = crc32fast::hash(&out);
-        out.extend_from_slice(&crc.to_le_bytes());
-        out
+        })
     }
 
     /// Inverse of [`InstanceState::to_bytes`]. The bytes come from the host: anything but a state
     /// this FMU wrote (wrong magic, version or checksum, truncated, malformed or inconsistent
     /// contents) is an error with the reason.
     pub fn from_bytes(b: &[u8]) -> Result<InstanceState, String> {
-        if b.len() < 12 || &b[0..4] != STATE_MAGIC {
-            return Err("not an InstrumentInTube FMU state (bad magic)".into());
-        }
-        let version = u32::from_le_bytes([b[4], b[5], b[6], b[7]]);
-        if version != STATE_VERSION {
-            return Err(format!(
-                "serialized FMU state version {version}, this FMU reads version {STATE_VERSION}"
-            ));
-        }
-        let (body, crc) = b.split_at(b.len() - 4);
-        if crc32fast::hash(body).to_le_bytes() != crc {
-            return Err("serialized FMU state is corrupt or truncated (checksum mismatch)".into());
-        }
-        let (d, rest) = postcard::take_from_bytes::<StateData>(&body[8..])
-            .map_err(|e| format!("malformed FMU state: {e}"))?;
-        if !rest.is_empty() {
-            return Err(format!(
-                "malformed FMU state: {} trailing bytes",
-                rest.len()
-            ));
-        }
+        let d: StateData = STATE_FRAME.decode(b)?;
         if d.model_state == ModelState::Fatal {
             return Err("serialized FMU state is in the fatal state".into());
         }
