@@ -72,7 +72,7 @@ pub struct ContactLoad<T: RealField + Copy> {
 /// so that an implicit stage becomes the minimisation of an incremental potential.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LaggedNormal {
-    /// F̄_n [N] (weighted and mouth-scaled as [`ContactLoad::f_n`], ≤ 0).
+    /// F̄_n \[N\] (weighted and mouth-scaled as [`ContactLoad::f_n`], ≤ 0).
     pub f_n: f64,
     /// ē₁, the radial direction then.
     pub e1: Vector3<f64>,
@@ -81,11 +81,11 @@ pub struct LaggedNormal {
 /// Friction load at one point (Eqs. 4.17, 4.19) with a lagged normal force.
 #[derive(Debug, Clone, Copy)]
 pub struct FrictionLoad<T: RealField + Copy> {
-    /// Force on the wire at P_o [N].
+    /// Force on the wire at P_o \[N\].
     pub force: Vector3<T>,
     /// Moment about P_o [N·m]: r_o ē₁ × F_t.
     pub moment: Vector3<T>,
-    /// Power dissipated [W] (≥ 0).
+    /// Power dissipated \[W\] (≥ 0).
     pub power: T,
     /// Sliding velocity v_t in the lagged tangent plane [m/s].
     pub slip: Vector3<T>,
@@ -298,7 +298,7 @@ impl ContactLaw {
         }
     }
 
-    /// The friction dissipation potential ψ(v_t) = (μ|F̄_n|/c_v)·ln cosh(c_v‖v_t‖) [W] of a point
+    /// The friction dissipation potential ψ(v_t) = (μ|F̄_n|/c_v)·ln cosh(c_v‖v_t‖) \[W\] of a point
     /// with lagged normal force F̄_n: convex, smooth at v_t = 0, and
     /// −∂ψ/∂v_t = [`ContactLaw::lagged_friction`]'s force.
     pub fn friction_potential(&self, slip: &Vector3<f64>, lag: &LaggedNormal) -> f64 {
