@@ -10,6 +10,22 @@
 //! where the integrator ends its steps anyway, by O(h·jerk) with second-order extrapolation (a
 //! first-order slope would make it jump by O(ẍ) at every point and cost many rejected steps).
 //! For inputs that are polynomials of degree ≤ 2 the path is exact.
+//!
+//! **Start-up.** The wire starts at rest in static equilibrium at the initial placement, so the
+//! path starts there too (position 0, velocity 0), whatever the master's input does at the start
+//! time t₀: a value ≠ 0 set during initialisation, or an input that already moves at t₀ (a sine
+//! from t = 0 has the velocity Aω there). The path joins the input over the start-up
+//! [t₀, t₀ + [`START_UP`]] (10 ms): in each step that ends inside it, the mismatch between the path
+//! and the extrapolated input (position and velocity) is blended out by a C¹ cubic that vanishes
+//! at t₀ + 10 ms instead of at the end of the step; from the first step that reaches
+//! t₀ + 10 ms on, the path is the one described above. So the start no longer depends on the
+//! communication step: a velocity jump of the input at t₀ is spread over 10 ms instead of one
+//! step (whose acceleration of the wire, ~Aω/h, made F_in spike in the first step), and a run with
+//! 1 ms steps follows the same path as one with 0.1 ms steps. With input derivatives the mismatch
+//! is known at t₀; without them the slope is known from the second communication point on (one
+//! step later), and that step's mismatch is blended out by t₀ + 10 ms likewise. A first step
+//! longer than 10 ms joins the input by its end. Measured on the default scene in
+//! `tests/input_start.rs`.
 
 use crate::inputs::MotionSample;
 use crate::model::{MotionSource, ProximalMotion};
@@ -91,8 +107,12 @@ impl MotionSource for StepMotion {
     }
 }
 
+/// Duration of the start-up \[s\]: a run starts at rest, and the proximal path joins the master's
+/// input by `start time + START_UP` (or by the end of the first step if that is later).
+pub const START_UP: f64 = 0.01;
+
 /// What is known of one input channel at a communication point.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct InputChannel {
     /// Value set by the master for the current communication point.
     pub value: f64,
@@ -105,9 +125,31 @@ pub struct InputChannel {
     /// Where the prescribed path currently is (position, velocity).
     pub position: f64,
     pub velocity: f64,
+    /// End of the start-up \[s\]: until then a mismatch between the path and the extrapolated input
+    /// is blended out toward this instant rather than over one step.
+    pub start_up_end: f64,
 }
 
 impl InputChannel {
+    /// At the start time `t0` (fmi2ExitInitializationMode): the path is at rest at the initial
+    /// placement (zero), whatever the master has set; the start-up runs until `t0 + START_UP`.
+    pub fn start(&mut self, t0: f64) {
+        self.position = 0.0;
+        self.velocity = 0.0;
+        self.previous = None;
+        self.before_previous = None;
+        self.start_up_end = t0 + START_UP;
+    }
+
+    /// Every number the channel holds (for the checks of a deserialized state).
+    pub fn values(&self) -> impl Iterator<Item = f64> + '_ {
+        [self.value, self.position, self.velocity, self.start_up_end]
+            .into_iter()
+            .chain(self.derivative.iter().flatten().copied())
+            .chain(self.previous.iter().flat_map(|&(t, x)| [t, x]))
+            .chain(self.before_previous.iter().flat_map(|&(t, x)| [t, x]))
+    }
+
     /// The segment for the step [t, t + h].
     pub fn segment(&self, t: f64, h: f64) -> HermiteSegment {
         // Newton divided differences of the set values at t_{k−2}, t_{k−1}, t_k.
@@ -134,13 +176,32 @@ impl InputChannel {
             (None, None, Some((_, dd))) => 2.0 * dd,
             _ => 0.0,
         };
+        // The input extrapolated over the step: q(t + s) = value + slope s + ½ acc s².
+        let (mut p1, mut v1) = (self.value + slope * h + 0.5 * acc * h * h, slope + acc * h);
+        if t + h < self.start_up_end {
+            // Start-up: the path's mismatch with the extrapolated input at t (position, velocity)
+            // is blended out by a cubic that reaches zero, with zero slope, at the end of the
+            // start-up rather than at the end of this step. Path = q + blend is a cubic on the
+            // step, so the segment below follows it exactly.
+            let blend = HermiteSegment {
+                t0: t,
+                h: self.start_up_end - t,
+                p0: self.position - self.value,
+                v0: self.velocity - slope,
+                p1: 0.0,
+                v1: 0.0,
+            }
+            .sample(t + h);
+            p1 += blend.position;
+            v1 += blend.velocity;
+        }
         HermiteSegment {
             t0: t,
             h,
             p0: self.position,
             v0: self.velocity,
-            p1: self.value + slope * h + 0.5 * acc * h * h,
-            v1: slope + acc * h,
+            p1,
+            v1,
         }
     }
 
