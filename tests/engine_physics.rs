@@ -320,8 +320,8 @@ fn tip_rotation_is_unwrapped_over_many_turns() {
 
 #[test]
 fn free_wire_dropped_from_rest_lands_near_the_converged_tip() {
-    // The peer benchmark of issue 5: 0.8 m steel wire, 40 elements, clamped horizontal, released
-    // at rest (solver.initial_state = laid_out) under gravity for 1 s. Converged tip (issue):
+    // The peer benchmark (docs/benchmarks.md): 0.8 m steel wire, 40 elements, clamped horizontal, released
+    // at rest (solver.initial_state = laid_out) under gravity for 1 s. Converged tip (model notes):
     // (0.7145, −0.3402) m; 40 elements are second-order accurate to about 1.5 mm.
     let s = scene("free_wire_gravity.json");
     let v = valid(&s);

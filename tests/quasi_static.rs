@@ -1,4 +1,4 @@
-//! The quasi-static mode (`fidelity.quasi_static`, issue 5; docs/quasi_static.md): the stepper
+//! The quasi-static mode (`fidelity.quasi_static`, docs/quasi_static.md): the stepper
 //! without inertia against the dynamic TR-BDF2 run, the `auto` criterion (f_input ≤ f₁/N), a
 //! closed-form check through the quasi-static stepper, and the explicit-method error.
 //! Run with `cargo test --release --test quasi_static -- --nocapture` to see the numbers.

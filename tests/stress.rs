@@ -1,4 +1,4 @@
-//! The seeded numerical stress test (issue 5, item 4): random scenes driven through the FMU's
+//! The seeded numerical stress test: random scenes driven through the FMU's
 //! exported FMI 2.0 functions in-process, as a master would, each run in a child process of its
 //! own with a CPU-time budget (and a wall-clock backstop). The property: every run either
 //! completes with finite outputs (and, for the conservative cases, bounded energy) or stops with

@@ -1,5 +1,5 @@
 //! Quasi-static stepper: the wire without inertia, in equilibrium at every instant with
-//! velocity-dependent friction and damping (issue 5; criterion and measurements in
+//! velocity-dependent friction and damping (criterion and measurements in
 //! docs/quasi_static.md).
 //!
 //! Unknowns of a step from t to t + h: the node configurations (x, R) at t + h and, with distance

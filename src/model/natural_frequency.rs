@@ -1,4 +1,4 @@
-//! The quasi-static criterion (issue 5; docs/quasi_static.md): the lowest natural frequency f₁
+//! The quasi-static criterion (docs/quasi_static.md): the lowest natural frequency f₁
 //! \[Hz\] of a [`MechanicalSystem`] linearised at a static state, the characteristic frequency
 //! \[Hz\] of the prescribed input profiles, and the decision `fidelity.quasi_static: "auto"` takes
 //! from them.

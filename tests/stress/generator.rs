@@ -2,7 +2,7 @@
 //! a master sets on top of it + one input schedule (communication steps, x_in(t), θ_in(t), input
 //! jumps, input derivatives or not).
 //!
-//! The ranges are those of issue 5 item 4: μ 0–1.5, c_v 1e2–1e5 s/m, wall stiffness 1e3–1e7
+//! The ranges: μ 0–1.5, c_v 1e2–1e5 s/m, wall stiffness 1e3–1e7
 //! (N/m² with contacts at nodes and midpoints, N/m at the nodes only), 4–200 elements, sinuous 3-D
 //! chains of cubic Bézier segments (with an arc now and then) between a straight entry and exit,
 //! tip masses and inertias, tip springs, anisotropy, pre-curvature, axially rigid or elastic wires,
