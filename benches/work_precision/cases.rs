@@ -7,7 +7,7 @@
 //! absolute tolerances stay at the scene's values (1e-7 m, 1e-5 m/s: the schema defaults).
 
 use super::metrics::TargetMetric;
-use instrument_in_tube::scene::{Scene, Switch};
+use instrument_in_tube::scene::{Scene, StageSolverSpec, Switch};
 
 /// Relative tolerances of the implicit sweep (1e-2 … 1e-7).
 pub const IMPLICIT_TOLS: &[f64] = &[1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7];
@@ -66,6 +66,12 @@ pub struct Case {
 }
 
 fn as_shipped(_: &mut Scene) {}
+
+/// As shipped, with the line-search stage solver (lagged friction, exact line search on the
+/// stage's incremental potential; docs/engine.md).
+fn line_search(s: &mut Scene) {
+    s.solver.stage_solver = StageSolverSpec::LineSearch;
+}
 
 /// The full model: dynamic (no quasi-static mode) and 3-D (no planar model).
 pub fn full_model(s: &mut Scene) {
@@ -172,6 +178,16 @@ pub fn cases() -> Vec<Case> {
                     reference: full_model,
                 },
                 Variant {
+                    key: "line_search",
+                    note: "as shipped with solver.stage_solver = line_search; its reference uses it too",
+                    apply: line_search,
+                    implicit_tols: IMPLICIT_TOLS_SHORT,
+                    explicit_tols: &[],
+                    explicit_note: "explicit: not applicable (an axially rigid wire needs the implicit method)",
+                    fine_mesh: false,
+                    reference: full_model,
+                },
+                Variant {
                     key: "elastic",
                     note: "elongation allowed (EA = 39.3 kN), so that the explicit method can run it",
                     apply: elastic,
@@ -200,6 +216,16 @@ pub fn cases() -> Vec<Case> {
                 explicit_tols: EXPLICIT_TOLS,
                 explicit_note: "",
                 fine_mesh: true,
+                reference: full_model,
+            },
+            Variant {
+                key: "line_search",
+                note: "as shipped with solver.stage_solver = line_search; its reference uses it too",
+                apply: line_search,
+                implicit_tols: IMPLICIT_TOLS_SHORT,
+                explicit_tols: &[],
+                explicit_note: "explicit: as the shipped variant's",
+                fine_mesh: false,
                 reference: full_model,
             }],
             thesis: "no run times or integrator settings reported for chapter 5",

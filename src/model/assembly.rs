@@ -395,6 +395,10 @@ impl Hermite {
     ) -> Vector3<T> {
         let exp: Vector3<T> = rp.column(0).into();
         let exq: Vector3<T> = rq.column(0).into();
+        if self.xi == 0.5 {
+            // The thesis' midpoint, in the operation order it always had (bit for bit).
+            return (xp + xq) * c::<T>(0.5) + (exp - exq) * c::<T>(self.g2);
+        }
         xp * c::<T>(self.h1) + xq * c::<T>(self.h3) + exp * c::<T>(self.g2) + exq * c::<T>(self.g4)
     }
 
@@ -412,6 +416,13 @@ impl Hermite {
     ) -> (Vector3<T>, Vector3<T>) {
         let exp: Vector3<T> = rp.column(0).into();
         let exq: Vector3<T> = rq.column(0).into();
+        if self.xi == 0.5 {
+            let h: T = c(0.5);
+            return (
+                (vp + vq) * h + (wp.cross(&exp) - wq.cross(&exq)) * c::<T>(self.g2),
+                (wp + wq) * h,
+            );
+        }
         (
             vp * c::<T>(self.h1)
                 + vq * c::<T>(self.h3)
@@ -432,6 +443,16 @@ impl Hermite {
     ) -> [Vector3<T>; 4] {
         let exp: Vector3<T> = rp.column(0).into();
         let exq: Vector3<T> = rq.column(0).into();
+        if self.xi == 0.5 {
+            let h: T = c(0.5);
+            let k: T = c(self.g2);
+            return [
+                force * h,
+                moment * h + exp.cross(force) * k,
+                force * h,
+                moment * h - exq.cross(force) * k,
+            ];
+        }
         [
             force * c::<T>(self.h1),
             moment * c::<T>(1.0 - self.xi) + exp.cross(force) * c::<T>(self.g2),
