@@ -1253,11 +1253,14 @@ impl TrBdf2 {
             self.first_stage_at = None;
         }
         let xn = state.nodes.clone();
-        let mut kinks = Vec::new();
-        sys.breakpoints(t - 1e-13 * t.abs().max(1.0), t, &mut kinks);
         let reuse = self.params.stage_solver == StageSolver::LineSearch
             && self.first_stage_at == Some(t)
-            && kinks.is_empty();
+            && {
+                // Not across a kink of the prescribed motion (the loads jump there).
+                let mut kinks = Vec::new();
+                sys.breakpoints(t - 1e-13 * t.abs().max(1.0), t, &mut kinks);
+                kinks.is_empty()
+            };
         let p1 = if reuse {
             self.s1.power
         } else {
@@ -1402,12 +1405,14 @@ impl TrBdf2 {
         }
         state.t = t + h;
         sys.accept_step(state.t, &state.nodes);
-        // First same as last: the final stage is the next step's first (stiffly accurate).
-        self.s1.a.clone_from(&s3.a);
-        self.s1.alpha.clone_from(&s3.alpha);
-        self.s1.lambda.clone_from(&s3.lambda);
-        self.s1.power = s3.power;
-        self.first_stage_at = Some(state.t);
+        if self.params.stage_solver == StageSolver::LineSearch {
+            // First same as last: the final stage is the next step's first (stiffly accurate).
+            self.s1.a.clone_from(&s3.a);
+            self.s1.alpha.clone_from(&s3.alpha);
+            self.s1.lambda.clone_from(&s3.lambda);
+            self.s1.power = s3.power;
+            self.first_stage_at = Some(state.t);
+        }
         // Tangents are reused across steps while Newton converges well (refreshed on slow
         // convergence inside the stage solver).
         Ok(Some(h * fac.clamp(0.2, 5.0)))

@@ -841,7 +841,9 @@ impl WireModel {
                 self.slips[k] = None;
                 self.normals[k] = None;
                 let mut load = (Vector3::zeros(), Vector3::zeros());
+                let mut loaded = false;
                 if let (true, Some(lag)) = (self.lag_active, self.lag[k]) {
+                    loaded = true;
                     // Friction with the lagged normal force acts whether or not the point is in
                     // contact now (the stage's outer iteration updates the lag).
                     let fr = tube.law.lagged_friction(&vo, &wo, &lag);
@@ -884,9 +886,13 @@ impl WireModel {
                                     (p_contact - self.platform_origin).cross(&cl.force);
                                 load.0 += cl.force;
                                 load.1 += cl.moment;
+                                loaded = true;
                             }
                         }
                     }
+                }
+                if !loaded {
+                    continue;
                 }
                 summary.max_force = summary.max_force.max(load.0.norm());
                 match site {
@@ -1125,6 +1131,10 @@ impl WireModel {
                         // A node's own contact load depends on its position and rates, not on
                         // its orientation: node 0's rotation seeds stay unused; node 1's seeds
                         // carry the rates.
+                        let free = self.certainly_free(idx, &xo, tube.law.a);
+                        if free && lag.is_none() {
+                            continue;
+                        }
                         let v = basis.seed::<N>(&all.v[i], 0, 1);
                         let w = basis.seed::<N>(&all.w[i], 3, 1);
                         if let Some(lag) = &lag {
@@ -1132,7 +1142,7 @@ impl WireModel {
                             let jc = basis.node_block(&[fr.force, fr.moment], 1);
                             cm.add_block(i - 1, i - 1, &jc);
                         }
-                        if self.certainly_free(idx, &xo, tube.law.a) {
+                        if free {
                             continue;
                         }
                         let Some(proj) = tube.centerline.project(&xo, self.hints[idx]) else {
