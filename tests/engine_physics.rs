@@ -4,7 +4,7 @@
 
 use instrument_in_tube::engine::{static_equilibrium_with, Simulation, StaticOptions};
 use instrument_in_tube::inputs::Profile;
-use instrument_in_tube::integrator::{MechanicalSystem, NodeStates};
+use instrument_in_tube::integrator::{MechanicalSystem, NodeStates, TangentPart};
 use instrument_in_tube::linalg::BlockTridiagonal;
 use instrument_in_tube::math::exp_so3;
 use instrument_in_tube::model::beam::{element_loads, ElementProps};
@@ -81,6 +81,40 @@ fn lagged_friction_tangents_match_finite_differences() {
     check_tangents(ContactPointsSpec::Line, true);
 }
 
+/// The slow and the fast part of the tangents (what the integrator keeps and what it refreshes
+/// after a shortened Newton step) sum to the full tangents, and the fast part is the contact's
+/// velocity Jacobian alone: no stiffness, and a non-zero friction damping on this sliding wire.
+fn check_tangent_parts(
+    model: &mut WireModel,
+    t: f64,
+    s: &NodeStates,
+    kd: &nalgebra::DMatrix<f64>,
+    cd: &nalgebra::DMatrix<f64>,
+) {
+    let n = s.len();
+    let mut part = |p: TangentPart| {
+        let mut k = BlockTridiagonal::<6>::zeros(n);
+        let mut c = BlockTridiagonal::<6>::zeros(n);
+        assert!(model.tangent_part(t, s, p, &mut k, &mut c).unwrap());
+        (k.to_dense(), c.to_dense())
+    };
+    let (ks, cs) = part(TangentPart::Slow);
+    let (kf, cf) = part(TangentPart::Fast);
+    let rel = |a: &nalgebra::DMatrix<f64>, b: &nalgebra::DMatrix<f64>| {
+        (a - b).amax() / b.amax().max(f64::MIN_POSITIVE)
+    };
+    let (ek, ec) = (rel(&(&ks + &kf), kd), rel(&(&cs + &cf), cd));
+    println!(
+        "tangent parts: |K_slow + K_fast − K| {ek:.1e}, |C_slow + C_fast − C| {ec:.1e} (relative)"
+    );
+    assert!(ek < 1e-12 && ec < 1e-12, "parts do not sum to the tangents");
+    assert_eq!(kf.amax(), 0.0, "the fast part has no stiffness");
+    assert!(
+        cf.amax() > 1e-3 * cd.amax(),
+        "the friction damping is in the fast part"
+    );
+}
+
 fn check_tangents(points: ContactPointsSpec, lagged: bool) {
     let mut sc = scene("ch4_translation.json");
     sc.tube.as_mut().expect("tube").contact_points = points;
@@ -117,6 +151,7 @@ fn check_tangents(points: ContactPointsSpec, lagged: bool) {
     let mut c = BlockTridiagonal::<6>::zeros(n);
     model.tangents(t, &s, &mut k, &mut c).unwrap();
     let (kd, cd) = (k.to_dense(), c.to_dense());
+    check_tangent_parts(model, t, &s, &kd, &cd);
     let mut worst: f64 = 0.0;
     for node in 0..n {
         for dof in 0..12 {

@@ -188,7 +188,8 @@ proptest! {
             real.clone()
         };
         let payload = 8..b.len() - 4;
-        for (i, bit) in &flips {
+        // An empty random payload has no bit to flip (an Index into nothing panics).
+        for (i, bit) in flips.iter().filter(|_| !payload.is_empty()) {
             let k = payload.start + i.index(payload.len());
             b[k] ^= 1 << bit;
         }

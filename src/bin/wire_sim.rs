@@ -84,7 +84,7 @@ fn run(args: &Args) -> Result<(), String> {
     if !args.quiet {
         eprintln!("mode: {}", mode_line(&sim));
         eprintln!(
-            "done: {duration} s simulated in {:.3} s wall; {} steps ({} rejected, {} Newton failures), {} Newton iterations ({} shortened, {} backtracked), {} tangent evaluations -> {}",
+            "done: {duration} s simulated in {:.3} s wall; {} steps ({} rejected, {} Newton failures), {} Newton iterations ({} shortened, {} backtracked), {} tangent evaluations ({} of the fast part alone) -> {}",
             started.elapsed().as_secs_f64(),
             st.steps,
             st.rejected,
@@ -93,6 +93,7 @@ fn run(args: &Args) -> Result<(), String> {
             st.limited_iterations,
             st.backtracks,
             st.tangent_evaluations,
+            st.fast_tangent_evaluations,
             args.output.display()
         );
     }

@@ -20,7 +20,7 @@ use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 /// Version of the snapshot layout ([`SnapshotData`]); bumped whenever it changes.
-pub const SNAPSHOT_VERSION: u32 = 4;
+pub const SNAPSHOT_VERSION: u32 = 5;
 const SNAPSHOT_MAGIC: &[u8; 4] = b"IITS";
 
 /// One free node: position [m], rotation matrix (column-major), velocity [m/s], angular
@@ -41,6 +41,8 @@ struct CacheData {
     planar: bool,
     k: Vec<f64>,
     c: Vec<f64>,
+    /// The slow parts of K and C (the beam's), when the tangents were taken split.
+    slow: Option<(Vec<f64>, Vec<f64>)>,
     lu: Vec<f64>,
     lu_reduced: Vec<f64>,
 }
@@ -88,6 +90,9 @@ impl From<&Snapshot> for SnapshotData {
                 planar: c.planar(),
                 k: write(&|v| k.write_f64s(v)),
                 c: write(&|v| cm.write_f64s(v)),
+                slow: c
+                    .slow_parts()
+                    .map(|(ks, cs)| (write(&|v| ks.write_f64s(v)), write(&|v| cs.write_f64s(v)))),
                 lu: write(&|v| lu.write_f64s(v)),
                 lu_reduced: write(&|v| lu_red.write_f64s(v)),
             }
@@ -182,6 +187,15 @@ impl TryFrom<SnapshotData> for Snapshot {
                     .ok_or_else(|| bad("K"))?;
                 let cm = read(c.c, |it| BlockTridiagonal::<6>::read_f64s(n, it))
                     .ok_or_else(|| bad("C"))?;
+                let slow = match c.slow {
+                    None => None,
+                    Some((ks, cs)) => Some((
+                        read(ks, |it| BlockTridiagonal::<6>::read_f64s(n, it))
+                            .ok_or_else(|| bad("K (slow part)"))?,
+                        read(cs, |it| BlockTridiagonal::<6>::read_f64s(n, it))
+                            .ok_or_else(|| bad("C (slow part)"))?,
+                    )),
+                };
                 let lu = read(c.lu, |it| BlockTridiagonalLu::<7>::read_f64s(n, it))
                     .ok_or_else(|| bad("LU"))?;
                 let lu_red = read(c.lu_reduced, |it| BlockTridiagonalLu::<4>::read_f64s(n, it))
@@ -189,6 +203,7 @@ impl TryFrom<SnapshotData> for Snapshot {
                 Some(StepperCache::from_parts(
                     k,
                     cm,
+                    slow,
                     lu,
                     lu_red,
                     c.factored_hd,

@@ -22,7 +22,9 @@ pub mod quasi_static;
 pub mod system;
 pub mod tr_bdf2;
 
-pub use system::{spatial_inertia, MechanicalSystem, NodeStates, QuadratureRates, SystemError};
+pub use system::{
+    spatial_inertia, MechanicalSystem, NodeStates, QuadratureRates, SystemError, TangentPart,
+};
 
 use crate::scene::SolverParams;
 use nalgebra::Vector3;
@@ -56,6 +58,9 @@ pub struct IntegratorStats {
     pub newton_iterations: u64,
     pub load_evaluations: u64,
     pub tangent_evaluations: u64,
+    /// Evaluations of the fast part of the tangents alone (contact and friction, see
+    /// [`TangentPart`]).
+    pub fast_tangent_evaluations: u64,
     pub factorizations: u64,
     /// Newton iterations whose correction the system's step limit shortened.
     pub limited_iterations: u64,

@@ -56,6 +56,17 @@ impl NodeStates {
 #[error("{0}")]
 pub struct SystemError(pub String);
 
+/// The two parts of a system's tangents ([`MechanicalSystem::tangent_part`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TangentPart {
+    /// The loads that vary smoothly with the configuration over a Newton iteration (for the wire:
+    /// the beam elements and the tip spring). Costly to differentiate, worth keeping.
+    Slow,
+    /// The loads whose linearisation a Newton correction can invalidate (for the wire: the wall
+    /// contact and the regularised friction, whose tanh saturates). Cheap, worth refreshing.
+    Fast,
+}
+
 /// What an integrator needs from a mechanical system.
 pub trait MechanicalSystem {
     /// Number of free nodes.
@@ -81,6 +92,20 @@ pub trait MechanicalSystem {
         k: &mut BlockTridiagonal<6>,
         c: &mut BlockTridiagonal<6>,
     ) -> Result<(), SystemError>;
+    /// One part of the tangents ([`TangentPart`]), overwriting `k` and `c`, so that an integrator
+    /// can re-evaluate the fast part alone while it keeps the slow one: the two parts sum to
+    /// [`MechanicalSystem::tangents`] (up to round-off). Returns false, leaving `k` and `c`
+    /// unspecified, when the system does not split its tangents (the default).
+    fn tangent_part(
+        &mut self,
+        _t: f64,
+        _s: &NodeStates,
+        _part: TangentPart,
+        _k: &mut BlockTridiagonal<6>,
+        _c: &mut BlockTridiagonal<6>,
+    ) -> Result<bool, SystemError> {
+        Ok(false)
+    }
     /// Instants in (t0, t1] where the loads are not smooth in time (prescribed-motion kinks); the
     /// integrator ends a step exactly on each.
     fn breakpoints(&self, _t0: f64, _t1: f64, _out: &mut Vec<f64>) {}

@@ -19,10 +19,10 @@
 
 use super::constraints::{self, Link};
 use super::newton::{self, Progress};
-use super::system::spatial_inertia;
+use super::system::{spatial_inertia, TangentPart};
 use super::{
     ErrorScales, IntegrationError, IntegratorState, IntegratorStats, MechanicalSystem, NodeStates,
-    QuadratureRates,
+    QuadratureRates, SystemError,
 };
 use crate::linalg::{BlockTridiagonal, BlockTridiagonalLu};
 use crate::math::{dexp_inv_apply, exp_so3, orthonormalize, skew};
@@ -92,9 +92,33 @@ impl Stage {
 pub struct IterationCache {
     pub(crate) k: BlockTridiagonal<6>,
     pub(crate) c: BlockTridiagonal<6>,
+    /// The slow part of `k` and `c` ([`TangentPart::Slow`]) when `split`: a refresh of the fast
+    /// part alone adds it back.
+    pub(crate) k_slow: BlockTridiagonal<6>,
+    pub(crate) c_slow: BlockTridiagonal<6>,
+    /// `k_slow` and `c_slow` belong to the tangents `k` and `c`.
+    pub(crate) split: bool,
     pub(crate) lu: BlockTridiagonalLu<7>,
     /// The planar model's reduced factorisation.
     pub(crate) lu_red: BlockTridiagonalLu<4>,
+}
+
+impl IterationCache {
+    /// K and C = the system's fast part at `s` plus the kept slow part; false (K and C
+    /// unspecified) when the system does not split its tangents.
+    fn fast_plus_slow<S: MechanicalSystem>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        s: &NodeStates,
+    ) -> Result<bool, SystemError> {
+        if !sys.tangent_part(t, s, TangentPart::Fast, &mut self.k, &mut self.c)? {
+            return Ok(false);
+        }
+        self.k.add_assign(&self.k_slow);
+        self.c.add_assign(&self.c_slow);
+        Ok(true)
+    }
 }
 
 /// A restorable copy of TR-BDF2's cross-step data ([`TrBdf2::cache`]).
@@ -119,6 +143,8 @@ impl PartialEq for StepperCache {
             };
             a.k == b.k
                 && a.c == b.c
+                && a.split == b.split
+                && (!a.split || (a.k_slow == b.k_slow && a.c_slow == b.c_slow))
                 && f64s(&|v| a.lu.write_f64s(v)) == f64s(&|v| b.lu.write_f64s(v))
                 && f64s(&|v| a.lu_red.write_f64s(v)) == f64s(&|v| b.lu_red.write_f64s(v))
         };
@@ -152,18 +178,39 @@ impl StepperCache {
         )
     }
 
-    /// Rebuilds a cache from its parts (deserialisation).
+    /// The slow parts of K and C ([`TangentPart::Slow`]) when the tangents were taken split.
+    pub fn slow_parts(&self) -> Option<(&BlockTridiagonal<6>, &BlockTridiagonal<6>)> {
+        let c = &*self.shared;
+        c.split.then_some((&c.k_slow, &c.c_slow))
+    }
+
+    /// Rebuilds a cache from its parts (deserialisation); `slow`: the slow parts of `k` and `c`
+    /// ([`StepperCache::slow_parts`]).
+    #[allow(clippy::too_many_arguments)]
     pub fn from_parts(
         k: BlockTridiagonal<6>,
         c: BlockTridiagonal<6>,
+        slow: Option<(BlockTridiagonal<6>, BlockTridiagonal<6>)>,
         lu: BlockTridiagonalLu<7>,
         lu_red: BlockTridiagonalLu<4>,
         factored_hd: f64,
         tangents_valid: bool,
         planar: bool,
     ) -> Self {
+        let n = k.n_blocks();
+        let split = slow.is_some();
+        let (k_slow, c_slow) =
+            slow.unwrap_or_else(|| (BlockTridiagonal::zeros(n), BlockTridiagonal::zeros(n)));
         StepperCache {
-            shared: Arc::new(IterationCache { k, c, lu, lu_red }),
+            shared: Arc::new(IterationCache {
+                k,
+                c,
+                k_slow,
+                c_slow,
+                split,
+                lu,
+                lu_red,
+            }),
             factored_hd,
             tangents_valid,
             planar,
@@ -244,6 +291,9 @@ impl TrBdf2 {
             cache: Arc::new(IterationCache {
                 k: BlockTridiagonal::zeros(n_nodes),
                 c: BlockTridiagonal::zeros(n_nodes),
+                k_slow: BlockTridiagonal::zeros(n_nodes),
+                c_slow: BlockTridiagonal::zeros(n_nodes),
+                split: false,
                 lu: BlockTridiagonalLu::new(n_nodes),
                 lu_red: BlockTridiagonalLu::new(n_nodes),
             }),
@@ -325,7 +375,11 @@ impl TrBdf2 {
         // Each call starts from an explicit evaluation (the inputs may have changed, and a
         // rollback to this point then repeats the run bit for bit).
         self.first_stage_at = None;
-        super::drive(self, sys, state, t_end)
+        let r = super::drive(self, sys, state, t_end);
+        if std::env::var_os("WIRE_STATS").is_some() {
+            eprintln!("STATS t={:.4e} {:?}", state.t, self.stats);
+        }
+        r
     }
 
     /// Accelerations from loads at a given configuration: a = f/m, α = J_s⁻¹(τ − ω × J_s ω); with
@@ -397,10 +451,48 @@ impl TrBdf2 {
         s: &NodeStates,
     ) -> Result<(), IntegrationError> {
         let cache = Arc::make_mut(&mut self.cache);
-        sys.tangents(t, s, &mut cache.k, &mut cache.c)
-            .map_err(|e| IntegrationError::System { t, source: e })?;
+        let err = |e| IntegrationError::System { t, source: e };
+        let split = sys
+            .tangent_part(
+                t,
+                s,
+                TangentPart::Slow,
+                &mut cache.k_slow,
+                &mut cache.c_slow,
+            )
+            .map_err(err)?;
+        if split {
+            cache.fast_plus_slow(sys, t, s).map_err(err)?;
+        } else {
+            sys.tangents(t, s, &mut cache.k, &mut cache.c)
+                .map_err(err)?;
+        }
+        cache.split = split;
         self.stats.tangent_evaluations += 1;
         self.tangents_valid = true;
+        self.factored_hd = f64::NAN;
+        Ok(())
+    }
+
+    /// Re-evaluates the fast part of the tangents at `s` ([`TangentPart::Fast`]: contact and
+    /// friction) and keeps the slow part of the last full evaluation; a full refresh when the
+    /// tangents are not valid or were not taken split.
+    fn refresh_fast_tangents<S: MechanicalSystem>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        s: &NodeStates,
+    ) -> Result<(), IntegrationError> {
+        if !self.tangents_valid || !self.cache.split {
+            return self.refresh_tangents(sys, t, s);
+        }
+        let split = Arc::make_mut(&mut self.cache)
+            .fast_plus_slow(sys, t, s)
+            .map_err(|e| IntegrationError::System { t, source: e })?;
+        if !split {
+            return self.refresh_tangents(sys, t, s);
+        }
+        self.stats.fast_tangent_evaluations += 1;
         self.factored_hd = f64::NAN;
         Ok(())
     }
@@ -694,6 +786,10 @@ impl TrBdf2 {
         let mut base_fresh = false;
         let mut ls = 1.0;
         let mut backtracks = 0;
+        // A shortened step left the friction's linearisation behind: refresh its tangents (the
+        // fast part alone) before the next correction.
+        let mut fast_stale = false;
+        let mut fast_refreshed = false;
         let mut it = 0;
         while it < max_it {
             it += 1;
@@ -719,16 +815,22 @@ impl TrBdf2 {
             let constrained = lengths.is_some();
             self.stats.load_evaluations += 1;
             self.stats.newton_iterations += 1;
-            if !self.tangents_valid || self.factored_hd != hd {
+            if !self.tangents_valid || fast_stale || self.factored_hd != hd {
                 // Borrow the trial state and the stage tensions out of self without copying.
                 let trial = std::mem::replace(&mut self.trial, NodeStates::zeros(0));
                 let lambda = std::mem::take(&mut stage.lambda);
                 let mut ok = true;
-                if !self.tangents_valid {
-                    if let Err(e) = self.refresh_tangents(sys, t_stage, &trial) {
+                if !self.tangents_valid || fast_stale {
+                    let refreshed = if self.tangents_valid {
+                        self.refresh_fast_tangents(sys, t_stage, &trial)
+                    } else {
+                        self.refresh_tangents(sys, t_stage, &trial)
+                    };
+                    if let Err(e) = refreshed {
                         self.trial = trial;
                         return Err(e);
                     }
+                    fast_stale = false;
                     fresh_now = true;
                 }
                 if self.factored_hd != hd {
@@ -860,11 +962,11 @@ impl TrBdf2 {
                 if limited_steps > MAX_LIMITED_ITERATIONS {
                     return Ok(false);
                 }
-                // The iterate moved to where the old tangents are wrong (that is why the step was
-                // cut): refresh them there.
+                // The iterate moved to where the old friction tangents are wrong (that is why
+                // the step was cut): refresh them there; the beam's barely moved.
                 it -= 1;
                 prev_norm = f64::INFINITY;
-                self.tangents_valid = false;
+                fast_stale = true;
                 continue;
             }
             if newton::converged(it, norm, prev_norm) {
@@ -878,6 +980,12 @@ impl TrBdf2 {
             }
             match newton::progress(it, rate, refreshed) {
                 Progress::Continue => {}
+                Progress::Refresh if !fast_refreshed && self.cache.split => {
+                    // Slow with stale tangents: first the fast part (contact and friction,
+                    // what usually went stale), and only if that does not help, all of them.
+                    fast_stale = true;
+                    fast_refreshed = true;
+                }
                 Progress::Refresh => {
                     self.tangents_valid = false;
                     refreshed = true;

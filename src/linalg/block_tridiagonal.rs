@@ -125,6 +125,20 @@ impl<const B: usize> BlockTridiagonal<B> {
         *block += m;
     }
 
+    /// Adds `other` entry by entry. Panics unless both have the same number of block rows.
+    pub fn add_assign(&mut self, other: &Self) {
+        assert_eq!(self.n_blocks(), other.n_blocks(), "block counts differ");
+        for (a, b) in self
+            .lower
+            .iter_mut()
+            .chain(self.diag.iter_mut())
+            .chain(self.upper.iter_mut())
+            .zip(other.lower.iter().chain(&other.diag).chain(&other.upper))
+        {
+            *a += b;
+        }
+    }
+
     /// y = A x. Panics unless `x.len() == y.len() == self.dim()`.
     pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
         let n = self.n_blocks();

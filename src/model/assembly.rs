@@ -12,7 +12,7 @@ use super::contact::{ContactLaw, LaggedNormal};
 use super::layout::lay_along;
 use super::{MotionSource, ProfileMotion, ProximalMotion};
 use crate::geometry::{Centerline, ProjectionHint};
-use crate::integrator::{MechanicalSystem, NodeStates, QuadratureRates, SystemError};
+use crate::integrator::{MechanicalSystem, NodeStates, QuadratureRates, SystemError, TangentPart};
 use crate::linalg::BlockTridiagonal;
 use crate::math::{c, exp_so3, skew};
 use crate::scene::{ContactPoints, PlaneOfMotion, ValidatedScene};
@@ -1080,12 +1080,30 @@ impl WireModel {
         k: &mut BlockTridiagonal<6>,
         cm: &mut BlockTridiagonal<6>,
         basis: &SeedBasis<M>,
+        part: Option<TangentPart>,
     ) -> Result<(), SystemError> {
         self.fill_all(t, s);
         k.set_zero();
         cm.set_zero();
+        // Slow: the beam, the tip spring and the contact's stiffness; fast: the contact's
+        // velocity Jacobian (the friction's tanh and the wall damping).
+        let slow = part != Some(TangentPart::Fast);
+        let fast = part != Some(TangentPart::Slow);
+        if slow {
+            self.beam_tangents_in::<M, N>(k, cm, basis);
+        }
+        self.contact_tangents_in::<M, N>(k, cm, basis, slow, fast);
+        Ok(())
+    }
+
+    /// The beam elements' and the tip spring's tangents, added into `k` and `cm`.
+    fn beam_tangents_in<const M: usize, const N: usize>(
+        &self,
+        k: &mut BlockTridiagonal<6>,
+        cm: &mut BlockTridiagonal<6>,
+        basis: &SeedBasis<M>,
+    ) {
         let all = &self.all;
-        // Beam elements.
         for (e, props) in self.elements.iter().enumerate() {
             let (p, q) = (e, e + 1);
             let xp = basis.seed::<N>(&all.x[p], 0, 0);
@@ -1117,7 +1135,26 @@ impl WireModel {
                 add_pair(cm, p, &basis.jacobian(&l));
             }
         }
-        // Contact.
+        if let Some(sp) = &self.tip_spring {
+            let tip = self.elements.len();
+            let mut blk = Matrix6::zeros();
+            let kk = -sp.direction * sp.direction.transpose() * sp.stiffness;
+            blk.fixed_view_mut::<3, 3>(0, 0).copy_from(&kk);
+            k.add_block(tip - 1, tip - 1, &blk);
+        }
+    }
+
+    /// The wall contact's and the friction's tangents, added into `k` (with `with_k`: the
+    /// derivatives in the positions and rotations) and `cm` (with `with_c`: in the rates).
+    fn contact_tangents_in<const M: usize, const N: usize>(
+        &self,
+        k: &mut BlockTridiagonal<6>,
+        cm: &mut BlockTridiagonal<6>,
+        basis: &SeedBasis<M>,
+        with_k: bool,
+        with_c: bool,
+    ) {
+        let all = &self.all;
         if let Some(tube) = &self.tube {
             let lagged = self.lag_active;
             for (idx, &(site, weight)) in tube.sites.iter().enumerate() {
@@ -1137,7 +1174,7 @@ impl WireModel {
                         }
                         let v = basis.seed::<N>(&all.v[i], 0, 1);
                         let w = basis.seed::<N>(&all.w[i], 3, 1);
-                        if let Some(lag) = &lag {
+                        if let (Some(lag), true) = (&lag, with_c) {
                             let fr = tube.law.lagged_friction(&v, &w, lag);
                             let jc = basis.node_block(&[fr.force, fr.moment], 1);
                             cm.add_block(i - 1, i - 1, &jc);
@@ -1154,10 +1191,12 @@ impl WireModel {
                         let x = basis.seed::<N>(&xo, 0, 0);
                         if let Some(cl) = tube.law.load(&x, &v, &w, &xo, &proj, weight, lagged) {
                             let loads = [cl.force, cl.moment];
-                            let jk = basis.node_block(&loads, 0);
-                            let jc = basis.node_block(&loads, 1);
-                            k.add_block(i - 1, i - 1, &jk);
-                            cm.add_block(i - 1, i - 1, &jc);
+                            if with_k {
+                                k.add_block(i - 1, i - 1, &basis.node_block(&loads, 0));
+                            }
+                            if with_c {
+                                cm.add_block(i - 1, i - 1, &basis.node_block(&loads, 1));
+                            }
                         }
                     }
                     ContactSite::Interior(e, h) => {
@@ -1174,7 +1213,7 @@ impl WireModel {
                             continue;
                         }
                         // Pass 1: positions and rotations seeded, rates constant.
-                        {
+                        if with_k {
                             let xp = basis.seed::<N>(&all.x[p], 0, 0);
                             let rp = basis.seed_rot::<N>(&all.r[p], 0);
                             let xq = basis.seed::<N>(&all.x[q], 0, 1);
@@ -1205,7 +1244,7 @@ impl WireModel {
                             }
                         }
                         // Pass 2: rates seeded.
-                        {
+                        if with_c {
                             let rp = all.r[p].map(DualSVec64::<N>::from_re);
                             let rq = all.r[q].map(DualSVec64::<N>::from_re);
                             let xm = h.point(
@@ -1242,14 +1281,6 @@ impl WireModel {
                 }
             }
         }
-        if let Some(sp) = &self.tip_spring {
-            let tip = self.elements.len();
-            let mut blk = Matrix6::zeros();
-            let kk = -sp.direction * sp.direction.transpose() * sp.stiffness;
-            blk.fixed_view_mut::<3, 3>(0, 0).copy_from(&kk);
-            k.add_block(tip - 1, tip - 1, &blk);
-        }
-        Ok(())
     }
 }
 
@@ -1352,9 +1383,25 @@ impl MechanicalSystem for WireModel {
         cm: &mut BlockTridiagonal<6>,
     ) -> Result<(), SystemError> {
         match self.plane {
-            None => self.tangents_in::<6, 12>(t, s, k, cm, &SeedBasis::full()),
-            Some(p) => self.tangents_in::<3, 6>(t, s, k, cm, &SeedBasis::planar(&p)),
+            None => self.tangents_in::<6, 12>(t, s, k, cm, &SeedBasis::full(), None),
+            Some(p) => self.tangents_in::<3, 6>(t, s, k, cm, &SeedBasis::planar(&p), None),
         }
+    }
+
+    fn tangent_part(
+        &mut self,
+        t: f64,
+        s: &NodeStates,
+        part: TangentPart,
+        k: &mut BlockTridiagonal<6>,
+        cm: &mut BlockTridiagonal<6>,
+    ) -> Result<bool, SystemError> {
+        let part = Some(part);
+        match self.plane {
+            None => self.tangents_in::<6, 12>(t, s, k, cm, &SeedBasis::full(), part)?,
+            Some(p) => self.tangents_in::<3, 6>(t, s, k, cm, &SeedBasis::planar(&p), part)?,
+        }
+        Ok(true)
     }
 
     fn plane(&self) -> Option<PlaneOfMotion> {
