@@ -375,11 +375,7 @@ impl TrBdf2 {
         // Each call starts from an explicit evaluation (the inputs may have changed, and a
         // rollback to this point then repeats the run bit for bit).
         self.first_stage_at = None;
-        let r = super::drive(self, sys, state, t_end);
-        if std::env::var_os("WIRE_STATS").is_some() {
-            eprintln!("STATS t={:.4e} {:?}", state.t, self.stats);
-        }
-        r
+        super::drive(self, sys, state, t_end)
     }
 
     /// Accelerations from loads at a given configuration: a = f/m, α = J_s⁻¹(τ − ω × J_s ω); with
