@@ -264,8 +264,8 @@ pub struct TrBdf2 {
     last_step: Vec<f64>,
     s1: Stage,
     /// The time at which `s1` holds the first stage (the accelerations, tensions and
-    /// quadrature rates of the state there): the last accepted step's final stage (first same as
-    /// last) or the explicit evaluation of a rejected attempt. None: evaluate.
+    /// quadrature rates of the state there): the explicit evaluation of a rejected attempt,
+    /// reused by the line-search solver when it retries from the same state. None: evaluate.
     first_stage_at: Option<f64>,
     s2: Stage,
     s3: Stage,
@@ -1069,9 +1069,10 @@ impl TrBdf2 {
         t_stage: f64,
         hd: f64,
         lambda: &[f64],
+        fast_stale: bool,
     ) -> Result<Option<bool>, IntegrationError> {
         let mut fresh = false;
-        if self.tangents_valid && self.factored_hd == hd {
+        if self.tangents_valid && !fast_stale && self.factored_hd == hd {
             return Ok(Some(false));
         }
         let trial = std::mem::replace(&mut self.trial, NodeStates::zeros(0));
@@ -1081,6 +1082,10 @@ impl TrBdf2 {
                 .refresh_tangents(sys, t_stage, &trial)
                 .map(|_| Some(true));
             fresh = true;
+        } else if fast_stale {
+            result = self
+                .refresh_fast_tangents(sys, t_stage, &trial)
+                .map(|_| Some(true));
         }
         if result.is_ok() && self.factored_hd != hd && !self.factor(sys, hd, &trial, lambda) {
             result = Ok(None);
@@ -1163,6 +1168,7 @@ impl TrBdf2 {
         let max_it = self.params.max_newton_iterations;
         let mut prev_norm = f64::INFINITY;
         let mut refreshed = false;
+        let (mut fast_stale, mut fast_refreshed) = (false, false);
         let (mut it, mut damped) = (0, 0);
         if !self.stage_residual(sys, stage, t_stage, geometry) {
             return Ok(false);
@@ -1170,9 +1176,12 @@ impl TrBdf2 {
         while it < max_it {
             it += 1;
             self.stats.newton_iterations += 1;
-            let Some(fresh) = self.ensure_iteration_matrix(sys, t_stage, hd, &stage.lambda)? else {
+            let Some(fresh) =
+                self.ensure_iteration_matrix(sys, t_stage, hd, &stage.lambda, fast_stale)?
+            else {
                 return Ok(false);
             };
+            fast_stale = false;
             refreshed |= fresh;
             for (d, r) in self.dir.iter_mut().zip(&self.res) {
                 *d = -r;
@@ -1221,7 +1230,7 @@ impl TrBdf2 {
                 }
                 it -= 1;
                 prev_norm = f64::INFINITY;
-                self.tangents_valid = false;
+                fast_stale = true;
                 continue;
             }
             let rate = norm / prev_norm;
@@ -1231,9 +1240,15 @@ impl TrBdf2 {
             // Slow convergence: take the tangents afresh at the iterate (full Newton from then
             // on while it stays slow). A large correction after a refresh is no failure: the
             // line search keeps each step on the potential's way down.
+            // The fast part first (contact and friction), all of them if that was not enough.
             if newton::progress(it, rate, false) != Progress::Continue {
-                self.tangents_valid = false;
-                refreshed = true;
+                if fast_refreshed || !self.cache.split {
+                    self.tangents_valid = false;
+                    refreshed = true;
+                } else {
+                    fast_stale = true;
+                    fast_refreshed = true;
+                }
             }
             prev_norm = norm;
         }
@@ -1509,14 +1524,9 @@ impl TrBdf2 {
         }
         state.t = t + h;
         sys.accept_step(state.t, &state.nodes);
-        if self.params.stage_solver == StageSolver::LineSearch {
-            // First same as last: the final stage is the next step's first (stiffly accurate).
-            self.s1.a.clone_from(&s3.a);
-            self.s1.alpha.clone_from(&s3.alpha);
-            self.s1.lambda.clone_from(&s3.lambda);
-            self.s1.power = s3.power;
-            self.first_stage_at = Some(state.t);
-        }
+        // No first-same-as-last: the final stage's accelerations satisfy the equations only to
+        // Newton's tolerance, and as the next step's first stage that residual, times the
+        // stiffness, entered the error estimate (a free falling wire took 40× more steps).
         // Tangents are reused across steps while Newton converges well (refreshed on slow
         // convergence inside the stage solver).
         Ok(Some(h * fac.clamp(0.2, 5.0)))

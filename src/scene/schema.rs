@@ -302,10 +302,10 @@ pub struct SolverSpec {
 pub enum StageSolverSpec {
     /// Newton on the friction law as it is, with a trust region on the sliding velocity and
     /// backtracking.
-    #[default]
     TrustRegion,
     /// Newton with an exact line search on the stage's incremental potential, the friction's
-    /// normal force lagged and updated by outer iterations.
+    /// normal force lagged and updated by outer iterations (the default).
+    #[default]
     LineSearch,
 }
 
@@ -335,7 +335,7 @@ impl Default for SolverSpec {
             max_newton_iterations: 8,
             max_steps: 10_000_000,
             initial_state: InitialStateSpec::StaticEquilibrium,
-            stage_solver: StageSolverSpec::TrustRegion,
+            stage_solver: StageSolverSpec::LineSearch,
         }
     }
 }
