@@ -127,7 +127,7 @@ fn read_all(c: fmi2Component, name: &str) {
                     assert!(x.is_finite(), "{} = {x}", v.name);
                 }
             }
-            vars::VarType::Integer => {
+            vars::VarType::Integer | vars::VarType::Enumeration(_) => {
                 let mut n = 0;
                 // SAFETY: `c` is live, `n` writable.
                 checked(name, v.name, || unsafe {

@@ -140,6 +140,7 @@ fn xml_variables_agree_with_the_table() {
             VarType::Real => "Real",
             VarType::Integer => "Integer",
             VarType::String => "String",
+            VarType::Enumeration(_) => "Enumeration",
         };
         assert_eq!(ty.tag_name().name(), want_type, "{name}: type");
         let unit = ty.attribute("unit").unwrap_or("");
@@ -154,6 +155,12 @@ fn xml_variables_agree_with_the_table() {
                 assert_eq!(s, v.start, "{name}: start");
             }
             (_, VarType::String) => assert_eq!(ty.attribute("start"), Some(""), "{name}"),
+            (_, VarType::Enumeration(t)) => {
+                assert_eq!(ty.attribute("declaredType"), Some(t.name), "{name}");
+                let s: i32 = ty.attribute("start").expect("start").parse().unwrap();
+                assert_eq!(s as f64, v.start, "{name}: start");
+                assert!(t.item(s).is_some(), "{name}: start {s} is not an item");
+            }
             (_, VarType::Integer) => {
                 let s: i64 = ty.attribute("start").expect("start").parse().unwrap();
                 assert_eq!(s as f64, v.start, "{name}: start");

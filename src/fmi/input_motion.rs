@@ -1,87 +1,100 @@
 //! How the master's inputs become the prescribed proximal motion within a communication step.
 //!
-//! The master sets `x_in`, `theta_in` at communication points t_k. Over the step [t_k, t_k + h]
-//! each coordinate follows a cubic Hermite polynomial from the current proximal position and
-//! velocity (where the previous step ended) to the set value extrapolated over the step: with the
-//! input derivatives of `fmi2SetRealInputDerivatives` (orders 1 and 2) when the master gives them,
-//! x(t_k + h) = x_k + ẋ_k h + ½ẍ_k h², ẋ(t_k + h) = ẋ_k + ẍ_k h; without them, ẋ_k and ẍ_k come from
-//! the quadratic through the last three set values (the slope of the last two while only two are
-//! known). Positions and velocities never jump; the acceleration may, at communication points only,
-//! where the integrator ends its steps anyway, by O(h·jerk) with second-order extrapolation (a
-//! first-order slope would make it jump by O(ẍ) at every point and cost many rejected steps).
-//! For inputs that are polynomials of degree ≤ 2 the path is exact.
+//! **The input.** The master sets `x_in`, `theta_in` before `fmi2DoStep(t_k, h)`. Over the step the
+//! input is u(t_k + s) = x_k + ẋ_k s + ½ẍ_k s², where ẋ_k, ẍ_k are
+//! - the input derivatives of `fmi2SetRealInputDerivatives` (orders 1 and 2) when the master set
+//!   them for this step, in both modes;
+//! - otherwise, with `input_interpolation = hold` (the default): zero, a zero-order hold. A value
+//!   the master keeps setting is held, whatever the step;
+//! - otherwise, with `input_interpolation = extrapolate`: the slope and curvature of the quadratic
+//!   through the last three set values (the slope of the last two while only two are known), a
+//!   smooth ramp for a smooth input sampled without derivatives. A value held after a move is
+//!   held from the second communication point that repeats it.
 //!
-//! **Start-up.** The wire starts at rest in static equilibrium at the initial placement, so the
-//! path starts there too (position 0, velocity 0), whatever the master's input does at the start
-//! time t₀: a value ≠ 0 set during initialisation, or an input that already moves at t₀ (a sine
-//! from t = 0 has the velocity Aω there). The path joins the input over the start-up
-//! [t₀, t₀ + [`START_UP`]] (10 ms): in each step that ends inside it, the mismatch between the path
-//! and the extrapolated input (position and velocity) is blended out by a C¹ cubic that vanishes
-//! at t₀ + 10 ms instead of at the end of the step; from the first step that reaches
-//! t₀ + 10 ms on, the path is the one described above. So the start no longer depends on the
-//! communication step: a velocity jump of the input at t₀ is spread over 10 ms instead of one
-//! step (whose acceleration of the wire, ~Aω/h, made F_in spike in the first step), and a run with
-//! 1 ms steps follows the same path as one with 0.1 ms steps. With input derivatives the mismatch
-//! is known at t₀; without them the slope is known from the second communication point on (one
-//! step later), and that step's mismatch is blended out by t₀ + 10 ms likewise. A first step
-//! longer than 10 ms joins the input by its end. Measured on the default scene in
-//! `tests/input_start.rs`.
+//! **The path.** Positions and velocities of the proximal end must not jump, but u can: at a new
+//! value (zero-order hold), at the start (the wire starts at rest at the initial placement, the
+//! input need not), or where the extrapolation of the last step missed. The prescribed path is
+//! p(t) = u(t) + m(t), where the mismatch m starts at the communication point as
+//! (p − u, ṗ − u̇) and decays as a critically damped second-order system with the time constant
+//! τ = `input_smoothing` (default 1 ms): m(s) = (m₀ + (ṁ₀ + m₀/τ) s)·e^(−s/τ). This blend is
+//! memoryless (m obeys m̈ + 2ṁ/τ + m/τ² = 0), so a step that sets the value the input already
+//! has restarts it exactly where it was: the path, and with it the outputs, do not depend on how
+//! the master splits a held (or derivative-consistent) input into communication steps, and a tiny
+//! step cannot force a large correction into a short time. The acceleration of the blend is
+//! bounded by |m₀|/τ² + 2|ṁ₀|/τ; a jump of the input is followed with a delay of about 2τ.
+//! Positions and velocities never jump; the acceleration jumps only at communication points.
 
 use crate::inputs::MotionSample;
 use crate::model::{MotionSource, ProximalMotion};
 
-/// One coordinate's cubic Hermite segment on [t0, t0 + h].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HermiteSegment {
-    pub t0: f64,
-    pub h: f64,
-    pub p0: f64,
-    pub v0: f64,
-    pub p1: f64,
-    pub v1: f64,
+/// What an input means within a step (the `input_interpolation` parameter).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+pub enum Interpolation {
+    /// Zero-order hold (or the input derivatives when set).
+    #[default]
+    Hold,
+    /// Finite-difference slope and curvature of the last set values (or the input derivatives
+    /// when set).
+    Extrapolate,
 }
 
-impl HermiteSegment {
+/// One coordinate's prescribed path from a communication point on: the input polynomial plus the
+/// decaying mismatch (see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InputSegment {
+    /// Communication point \[s\].
+    pub t0: f64,
+    /// The input's value, slope and curvature at `t0`.
+    pub value: f64,
+    pub slope: f64,
+    pub acceleration: f64,
+    /// The mismatch path − input at `t0` (position, velocity).
+    pub m0: f64,
+    pub m1: f64,
+    /// 1/τ \[1/s\].
+    pub rate: f64,
+}
+
+impl InputSegment {
     /// A segment that holds `p` at rest.
     pub fn hold(t0: f64, p: f64) -> Self {
-        HermiteSegment {
+        InputSegment {
             t0,
-            h: 1.0,
-            p0: p,
-            v0: 0.0,
-            p1: p,
-            v1: 0.0,
+            value: p,
+            slope: 0.0,
+            acceleration: 0.0,
+            m0: 0.0,
+            m1: 0.0,
+            rate: 1.0,
         }
     }
 
-    /// Position, velocity and acceleration at t (the cubic is extended beyond its interval).
+    /// Whether position, velocity and acceleration are zero throughout.
+    pub fn is_zero(&self) -> bool {
+        [self.value, self.slope, self.acceleration, self.m0, self.m1]
+            .iter()
+            .all(|&v| v == 0.0)
+    }
+
+    /// Position, velocity and acceleration at t ≥ t0.
     pub fn sample(&self, t: f64) -> MotionSample {
-        let h = self.h;
-        let s = (t - self.t0) / h;
-        let (s2, s3) = (s * s, s * s * s);
-        let (h00, h10, h01, h11) = (
-            2.0 * s3 - 3.0 * s2 + 1.0,
-            s3 - 2.0 * s2 + s,
-            -2.0 * s3 + 3.0 * s2,
-            s3 - s2,
-        );
-        let (d00, d10, d01, d11) = (
-            6.0 * s2 - 6.0 * s,
-            3.0 * s2 - 4.0 * s + 1.0,
-            -6.0 * s2 + 6.0 * s,
-            3.0 * s2 - 2.0 * s,
-        );
-        let (e00, e10, e01, e11) = (
-            12.0 * s - 6.0,
-            6.0 * s - 4.0,
-            -12.0 * s + 6.0,
-            6.0 * s - 2.0,
-        );
-        let (p0, m0, p1, m1) = (self.p0, self.v0 * h, self.p1, self.v1 * h);
+        let s = (t - self.t0).max(0.0);
+        let w = self.rate;
+        let (a, b) = (self.m0, self.m1 + w * self.m0);
+        let (pos, vel, acc) = if a == 0.0 && b == 0.0 {
+            (0.0, 0.0, 0.0)
+        } else {
+            let e = (-w * s).exp();
+            (
+                (a + b * s) * e,
+                (self.m1 - w * b * s) * e,
+                (w * w * (a + b * s) - 2.0 * w * b) * e,
+            )
+        };
         MotionSample {
-            position: h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1,
-            velocity: (d00 * p0 + d10 * m0 + d01 * p1 + d11 * m1) / h,
-            acceleration: (e00 * p0 + e10 * m0 + e01 * p1 + e11 * m1) / (h * h),
+            position: self.value + self.slope * s + 0.5 * self.acceleration * s * s + pos,
+            velocity: self.slope + self.acceleration * s + vel,
+            acceleration: self.acceleration + acc,
         }
     }
 }
@@ -89,8 +102,8 @@ impl HermiteSegment {
 /// The proximal motion of the current communication step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepMotion {
-    pub translation: HermiteSegment,
-    pub rotation: HermiteSegment,
+    pub translation: InputSegment,
+    pub rotation: InputSegment,
 }
 
 impl MotionSource for StepMotion {
@@ -100,16 +113,11 @@ impl MotionSource for StepMotion {
             rotation: self.rotation.sample(t),
         }
     }
-    /// The cubic of the step is zero when its end values and slopes are.
+    /// The rotation is zero when its input and its mismatch are.
     fn rotation_is_zero_on(&self, _t0: f64, _t1: f64) -> bool {
-        let r = &self.rotation;
-        r.p0 == 0.0 && r.v0 == 0.0 && r.p1 == 0.0 && r.v1 == 0.0
+        self.rotation.is_zero()
     }
 }
-
-/// Duration of the start-up \[s\]: a run starts at rest, and the proximal path joins the master's
-/// input by `start time + START_UP` (or by the end of the first step if that is later).
-pub const START_UP: f64 = 0.01;
 
 /// What is known of one input channel at a communication point.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
@@ -125,33 +133,38 @@ pub struct InputChannel {
     /// Where the prescribed path currently is (position, velocity).
     pub position: f64,
     pub velocity: f64,
-    /// End of the start-up \[s\]: until then a mismatch between the path and the extrapolated input
-    /// is blended out toward this instant rather than over one step.
-    pub start_up_end: f64,
 }
 
 impl InputChannel {
-    /// At the start time `t0` (fmi2ExitInitializationMode): the path is at rest at the initial
-    /// placement (zero), whatever the master has set; the start-up runs until `t0 + START_UP`.
-    pub fn start(&mut self, t0: f64) {
+    /// At the start time (fmi2ExitInitializationMode): the path is at rest at the initial
+    /// placement (zero), whatever the master has set.
+    pub fn start(&mut self) {
         self.position = 0.0;
         self.velocity = 0.0;
         self.previous = None;
         self.before_previous = None;
-        self.start_up_end = t0 + START_UP;
     }
 
     /// Every number the channel holds (for the checks of a deserialized state).
     pub fn values(&self) -> impl Iterator<Item = f64> + '_ {
-        [self.value, self.position, self.velocity, self.start_up_end]
+        [self.value, self.position, self.velocity]
             .into_iter()
             .chain(self.derivative.iter().flatten().copied())
             .chain(self.previous.iter().flat_map(|&(t, x)| [t, x]))
             .chain(self.before_previous.iter().flat_map(|&(t, x)| [t, x]))
     }
 
-    /// The segment for the step [t, t + h].
-    pub fn segment(&self, t: f64, h: f64) -> HermiteSegment {
+    /// The input's slope and curvature at `t` (module documentation).
+    fn slope_and_curvature(&self, t: f64, mode: Interpolation) -> (f64, f64) {
+        if self.derivative.iter().any(Option::is_some) {
+            return (
+                self.derivative[0].unwrap_or(0.0),
+                self.derivative[1].unwrap_or(0.0),
+            );
+        }
+        if mode == Interpolation::Hold {
+            return (0.0, 0.0);
+        }
         // Newton divided differences of the set values at t_{k−2}, t_{k−1}, t_k.
         let d1 = self
             .previous
@@ -163,50 +176,29 @@ impl InputChannel {
             }
             _ => None,
         };
-        let slope = match (self.derivative[0], d1, d2) {
-            (Some(d), _, _) => d,
-            (None, Some(d1), Some((tp, dd))) => d1 + dd * (t - tp),
-            (None, Some(d1), None) => d1,
-            _ => 0.0,
-        };
-        let acc = match (self.derivative[1], self.derivative[0], d2) {
-            (Some(a), _, _) => a,
-            // The master's slope without a curvature: do not mix in finite differences.
-            (None, Some(_), _) => 0.0,
-            (None, None, Some((_, dd))) => 2.0 * dd,
-            _ => 0.0,
-        };
-        // The input extrapolated over the step: q(t + s) = value + slope s + ½ acc s².
-        let (mut p1, mut v1) = (self.value + slope * h + 0.5 * acc * h * h, slope + acc * h);
-        if t + h < self.start_up_end {
-            // Start-up: the path's mismatch with the extrapolated input at t (position, velocity)
-            // is blended out by a cubic that reaches zero, with zero slope, at the end of the
-            // start-up rather than at the end of this step. Path = q + blend is a cubic on the
-            // step, so the segment below follows it exactly.
-            let blend = HermiteSegment {
-                t0: t,
-                h: self.start_up_end - t,
-                p0: self.position - self.value,
-                v0: self.velocity - slope,
-                p1: 0.0,
-                v1: 0.0,
-            }
-            .sample(t + h);
-            p1 += blend.position;
-            v1 += blend.velocity;
+        match (d1, d2) {
+            (Some(d1), Some((tp, dd))) => (d1 + dd * (t - tp), 2.0 * dd),
+            (Some(d1), None) => (d1, 0.0),
+            _ => (0.0, 0.0),
         }
-        HermiteSegment {
+    }
+
+    /// The path from the communication point `t` on, with the blend time constant `tau` \[s\].
+    pub fn segment(&self, t: f64, mode: Interpolation, tau: f64) -> InputSegment {
+        let (slope, acceleration) = self.slope_and_curvature(t, mode);
+        InputSegment {
             t0: t,
-            h,
-            p0: self.position,
-            v0: self.velocity,
-            p1,
-            v1,
+            value: self.value,
+            slope,
+            acceleration,
+            m0: self.position - self.value,
+            m1: self.velocity - slope,
+            rate: 1.0 / tau,
         }
     }
 
     /// After a completed step: the path is at the segment's end; the set value becomes the previous one.
-    pub fn advance(&mut self, seg: &HermiteSegment, t_end: f64) {
+    pub fn advance(&mut self, seg: &InputSegment, t_end: f64) {
         let s = seg.sample(t_end);
         self.position = s.position;
         self.velocity = s.velocity;
@@ -220,74 +212,115 @@ impl InputChannel {
 mod tests {
     use super::*;
 
+    fn fd(seg: &InputSegment, t: f64) -> (f64, f64) {
+        let e = 1e-7;
+        let (a, b) = (seg.sample(t - e), seg.sample(t + e));
+        (
+            (b.position - a.position) / (2.0 * e),
+            (b.velocity - a.velocity) / (2.0 * e),
+        )
+    }
+
     #[test]
-    fn hermite_matches_its_end_conditions_and_is_exact_for_quadratics() {
-        let seg = HermiteSegment {
+    fn the_path_starts_where_it_is_and_its_derivatives_are_consistent() {
+        let seg = InputSegment {
             t0: 1.0,
-            h: 0.1,
-            p0: 0.3,
-            v0: -2.0,
-            p1: 0.5,
-            v1: 4.0,
+            value: 0.3,
+            slope: -2.0,
+            acceleration: 4.0,
+            m0: 0.01,
+            m1: 0.5,
+            rate: 1e3,
         };
         let a = seg.sample(1.0);
-        let b = seg.sample(1.1);
-        assert!((a.position - 0.3).abs() < 1e-15 && (a.velocity + 2.0).abs() < 1e-12);
-        assert!((b.position - 0.5).abs() < 1e-15 && (b.velocity - 4.0).abs() < 1e-12);
-        // x = 1 + 2t + 3t² on [0, 0.5]
-        let q = |t: f64| 1.0 + 2.0 * t + 3.0 * t * t;
-        let seg = HermiteSegment {
-            t0: 0.0,
-            h: 0.5,
-            p0: q(0.0),
-            v0: 2.0,
-            p1: q(0.5),
-            v1: 2.0 + 6.0 * 0.5,
-        };
-        for t in [0.1, 0.25, 0.4] {
+        assert!((a.position - 0.31).abs() < 1e-15 && (a.velocity + 1.5).abs() < 1e-12);
+        for t in [1.0001, 1.001, 1.003] {
             let s = seg.sample(t);
-            assert!(
-                (s.position - q(t)).abs() < 1e-14
-                    && (s.velocity - (2.0 + 6.0 * t)).abs() < 1e-12
-                    && (s.acceleration - 6.0).abs() < 1e-10
-            );
+            let (v, acc) = fd(&seg, t);
+            assert!((v - s.velocity).abs() < 1e-6 * s.velocity.abs().max(1.0));
+            assert!((acc - s.acceleration).abs() < 1e-4 * s.acceleration.abs().max(1.0));
         }
+        // The mismatch has decayed after many time constants: the input polynomial remains.
+        let s = seg.sample(1.05);
+        let q = 0.3 - 2.0 * 0.05 + 2.0 * 0.05 * 0.05;
+        assert!((s.position - q).abs() < 1e-15, "{}", s.position - q);
+    }
+
+    #[test]
+    fn a_restarted_blend_continues_the_old_one() {
+        // Holding the value: the mismatch state at the next point restarts the same decay.
+        let mut ch = InputChannel {
+            value: 0.002,
+            ..Default::default()
+        };
+        let one = ch.segment(0.0, Interpolation::Hold, 1e-3);
+        let mut split = ch;
+        let mut t = 0.0;
+        for h in [1e-9, 3e-4, 1e-6, 7e-4, 2e-3] {
+            let seg = split.segment(t, Interpolation::Hold, 1e-3);
+            split.advance(&seg, t + h);
+            t += h;
+        }
+        let want = one.sample(t);
+        assert!((split.position - want.position).abs() < 1e-17);
+        assert!((split.velocity - want.velocity).abs() < 1e-13);
+        ch.advance(&one, t);
+        assert!((ch.position - split.position).abs() < 1e-17);
     }
 
     #[test]
     fn finite_differences_are_exact_for_a_quadratic_input() {
-        // x = 1 + 2t + 3t², set at t = 0, 0.01, 0.02 (then extrapolated over [0.02, 0.03]).
+        // x = 1 + 2t + 3t², set at t = 0, 0.01, 0.02; the path is on it when there is no mismatch.
         let q = |t: f64| 1.0 + 2.0 * t + 3.0 * t * t;
         let ch = InputChannel {
             value: q(0.02),
             previous: Some((0.01, q(0.01))),
             before_previous: Some((0.0, q(0.0))),
+            position: q(0.02),
+            velocity: 2.0 + 6.0 * 0.02,
             ..Default::default()
         };
-        let seg = ch.segment(0.02, 0.01);
-        assert!(
-            (seg.p1 - q(0.03)).abs() < 1e-14,
-            "{} vs {}",
-            seg.p1,
-            q(0.03)
-        );
-        assert!((seg.v1 - (2.0 + 6.0 * 0.03)).abs() < 1e-10);
+        let seg = ch.segment(0.02, Interpolation::Extrapolate, 1e-3);
+        let s = seg.sample(0.03);
+        assert!((s.position - q(0.03)).abs() < 1e-14);
+        assert!((s.velocity - (2.0 + 6.0 * 0.03)).abs() < 1e-10);
+        // Held: the same values say nothing of a slope.
+        let seg = ch.segment(0.02, Interpolation::Hold, 1e-3);
+        assert_eq!((seg.slope, seg.acceleration), (0.0, 0.0));
     }
 
     #[test]
-    fn channel_uses_derivatives_or_the_finite_difference_slope() {
-        let mut ch = InputChannel {
-            value: 0.01,
-            previous: Some((0.0, 0.0)),
+    fn derivatives_are_followed_in_both_modes() {
+        for mode in [Interpolation::Hold, Interpolation::Extrapolate] {
+            let mut ch = InputChannel {
+                value: 0.01,
+                previous: Some((0.0, 0.0)),
+                position: 0.01,
+                velocity: 2.0,
+                ..Default::default()
+            };
+            ch.derivative = [Some(2.0), Some(10.0)];
+            let seg = ch.segment(0.01, mode, 1e-3);
+            let s = seg.sample(0.02);
+            assert!((s.position - (0.01 + 0.02 + 0.0005)).abs() < 1e-15);
+            assert!((s.velocity - 2.1).abs() < 1e-12);
+            ch.advance(&seg, 0.02);
+            assert_eq!(ch.derivative, [None, None]);
+        }
+    }
+
+    #[test]
+    fn a_jump_is_joined_with_bounded_acceleration() {
+        // A 1 mm jump: the peak acceleration is m0/τ² at the jump, whatever the step.
+        let ch = InputChannel {
+            value: 1e-3,
             ..Default::default()
         };
-        let seg = ch.segment(0.01, 0.01);
-        assert!((seg.p1 - 0.02).abs() < 1e-15 && (seg.v1 - 1.0).abs() < 1e-12);
-        ch.derivative = [Some(2.0), Some(10.0)];
-        let seg = ch.segment(0.01, 0.01);
-        assert!((seg.p1 - (0.01 + 0.02 + 0.0005)).abs() < 1e-15 && (seg.v1 - 2.1).abs() < 1e-12);
-        ch.advance(&seg, 0.02);
-        assert_eq!(ch.derivative, [None, None]);
-        assert!((ch.position - seg.p1).abs() < 1e-15);
+        let seg = ch.segment(0.0, Interpolation::Hold, 1e-3);
+        let peak = (0..1000)
+            .map(|k| seg.sample(k as f64 * 1e-5).acceleration.abs())
+            .fold(0.0, f64::max);
+        assert!((peak - 1e3).abs() < 1e-9, "{peak}");
+        assert!(seg.sample(1e-9).velocity.abs() < 1e-5);
     }
 }

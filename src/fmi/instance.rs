@@ -12,14 +12,15 @@
 //! (u32, little endian). A state carries its parameters, so it can be set into a freshly
 //! instantiated instance: the simulation is built from them and the snapshot restored into it.
 
-use super::input_motion::{HermiteSegment, InputChannel, StepMotion};
+use super::input_motion::{InputChannel, InputSegment, Interpolation, StepMotion};
 pub use super::states::ModelState;
 use super::variables::{self as vars, Param, Role, VarType, Variable, N_PARAMS};
 use crate::codec::Frame;
 use crate::engine::{Simulation, Snapshot, SnapshotData};
 use crate::geometry::SegmentSpec;
 use crate::outputs::{Outputs, COLUMNS};
-use crate::scene::{Scene, TipSpringSpec};
+use crate::inputs::Profile;
+use crate::scene::{Scene, Switch, TipSpringSpec};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -28,7 +29,7 @@ use std::path::PathBuf;
 pub enum Failure {
     /// fmi2Discard: the step could not be completed; the state is the last good one.
     Discard(String),
-    /// fmi2Error: the instance goes to the Error state (only get, reset and free remain).
+    /// fmi2Error: the call is rejected and the instance left as it was before the call.
     Error(String),
     /// fmi2Fatal: the instance is unusable.
     Fatal(String),
@@ -150,6 +151,7 @@ impl Instance {
                 VarType::Real => "Real",
                 VarType::Integer => "Integer",
                 VarType::String => "String",
+                VarType::Enumeration(_) => "Enumeration",
             };
             Failure::Error(format!("unknown {name} value reference {vr}"))
         })
@@ -187,6 +189,15 @@ impl Instance {
             }
             Role::Param(p) => {
                 self.fixed_parameter_check(var)?;
+                match p {
+                    Param::InputSmoothing if value <= 0.0 => {
+                        return err(format!("{} = {value} s must be > 0", var.name))
+                    }
+                    Param::InputBandwidth | Param::InputSpeed if value < 0.0 => {
+                        return err(format!("{} = {value} must be >= 0", var.name))
+                    }
+                    _ => {}
+                }
                 self.setup.params[p as usize] = value;
                 self.setup.params_set[p as usize] = true;
                 Ok(())
@@ -237,8 +248,49 @@ impl Instance {
         Ok(v)
     }
 
+    /// fmi2SetInteger: an Enumeration parameter (the only settable Integer-typed variables).
+    pub fn set_integer(&mut self, vr: u32, value: i32) -> FmiResult {
+        let var = vars::by_vr(vr)
+            .filter(|v| matches!(v.var_type, VarType::Integer | VarType::Enumeration(_)))
+            .ok_or_else(|| Failure::Error(format!("unknown Integer value reference {vr}")))?;
+        let (VarType::Enumeration(t), Role::Param(p)) = (var.var_type, var.role) else {
+            return err(format!("{} is an output and cannot be set", var.name));
+        };
+        self.fixed_parameter_check(var)?;
+        if t.item(value).is_none() {
+            return err(format!(
+                "{} = {value} is not an item of {}: {}",
+                var.name,
+                t.name,
+                t.listing()
+            ));
+        }
+        self.setup.params[p as usize] = value as f64;
+        self.setup.params_set[p as usize] = true;
+        Ok(())
+    }
+
+    /// A parameter's current value.
+    fn param(&self, p: Param) -> f64 {
+        self.setup.params[p as usize]
+    }
+
+    /// What the inputs mean within a step (`input_interpolation`).
+    fn interpolation(&self) -> Interpolation {
+        if self.param(Param::InputInterpolation) as i32 == vars::INTERPOLATION_EXTRAPOLATE {
+            Interpolation::Extrapolate
+        } else {
+            Interpolation::Hold
+        }
+    }
+
     pub fn get_integer(&self, vr: u32) -> FmiResult<i32> {
-        let var = Self::variable(vr, VarType::Integer)?;
+        let var = vars::by_vr(vr)
+            .filter(|v| matches!(v.var_type, VarType::Integer | VarType::Enumeration(_)))
+            .ok_or_else(|| Failure::Error(format!("unknown Integer value reference {vr}")))?;
+        if let Role::Param(p) = var.role {
+            return Ok(self.param(p) as i32);
+        }
         let v = self.column_value(var)?;
         if !(v.is_finite() && v.abs() <= i32::MAX as f64) {
             return err(format!("{} = {v} is not an fmi2Integer", var.name));
@@ -262,30 +314,85 @@ impl Instance {
     }
 
     /// Loads the scene, applies the parameters the master set, builds the simulation and brings
-    /// it to static equilibrium (fmi2ExitInitializationMode).
+    /// it to static equilibrium (fmi2ExitInitializationMode). On failure the instance is as it
+    /// was (still in initialization mode, the parameters can be corrected).
     pub fn initialize(&mut self) -> FmiResult {
         let mut scene = self.load_scene()?;
         self.apply_overrides(&mut scene)?;
+        // quasi_static auto: decided from the declared input bandwidth and speed, standing in for
+        // the scene's own input profiles in the criterion (docs/quasi_static.md).
+        let bandwidth = self.param(Param::InputBandwidth);
+        let declared = bandwidth > 0.0 && scene.fidelity.quasi_static == Switch::Auto;
+        if declared {
+            let speed = self.param(Param::InputSpeed);
+            scene.inputs.translation = if speed > 0.0 {
+                Profile::Sine {
+                    amplitude: speed / (std::f64::consts::TAU * bandwidth),
+                    frequency: bandwidth,
+                    start_time: 0.0,
+                }
+            } else {
+                Profile::Zero {}
+            };
+            scene.inputs.rotation = Profile::Sine {
+                amplitude: 1.0,
+                frequency: bandwidth,
+                start_time: 0.0,
+            };
+        }
         let valid = scene
             .validate()
             .map_err(|e| Failure::Error(format!("scene: {e}")))?;
         let start = self.setup.start_time;
-        let motion = StepMotion {
-            translation: HermiteSegment::hold(start, 0.0),
-            rotation: HermiteSegment::hold(start, 0.0),
+        let motion = Box::new(StepMotion {
+            translation: InputSegment::hold(0.0, 0.0),
+            rotation: InputSegment::hold(0.0, 0.0),
+        });
+        let sim = if declared {
+            Simulation::with_scene_motion(&valid, motion)
+        } else {
+            Simulation::with_motion(&valid, motion)
         };
-        let mut sim = Simulation::with_motion(&valid, Box::new(motion))
-            .map_err(|e| Failure::Error(e.to_string()))?;
-        self.time = start;
+        let mut sim = sim.map_err(|e| Failure::Error(e.to_string()))?;
         let mut outputs = sim.outputs().map_err(|e| Failure::Error(e.to_string()))?;
         outputs.time = start;
+        self.time = start;
         self.set_outputs(outputs);
         for ch in &mut self.inputs {
-            ch.start(start);
+            ch.start();
         }
         self.sim = Some(sim);
         self.last_successful_time = start;
         Ok(())
+    }
+
+    /// Which stepper runs and, for `quasi_static = auto` with a declared bandwidth, the numbers
+    /// of the criterion (logged at fmi2ExitInitializationMode).
+    pub fn mode_summary(&self) -> String {
+        let Some(sim) = &self.sim else {
+            return "not initialised".into();
+        };
+        let mode = if sim.quasi_static() {
+            "quasi-static"
+        } else {
+            "dynamic"
+        };
+        let planar = if sim.model().plane_of_motion().is_some() {
+            ", planar model"
+        } else {
+            ""
+        };
+        match sim.quasi_static_criterion() {
+            Some(c) => format!(
+                "{mode}{planar} (quasi_static auto: input_bandwidth {} Hz, lowest natural frequency {:.4} Hz, quasi-static when input_bandwidth <= f1/{}; input inertia / tip preload {:.2e}{})",
+                c.f_input,
+                c.f1,
+                crate::model::natural_frequency::FREQUENCY_RATIO,
+                c.inertia_ratio,
+                if c.dissipative { "" } else { "; nothing dissipates: dynamic" }
+            ),
+            None => format!("{mode}{planar}"),
+        }
     }
 
     fn set_outputs(&mut self, outputs: Outputs) {
@@ -370,6 +477,7 @@ impl Instance {
                 self.time
             ));
         }
+        let (mode, tau) = (self.interpolation(), self.param(Param::InputSmoothing));
         let Some(sim) = self.sim.as_mut() else {
             return Err(Failure::Fatal(
                 "no simulation (instance not initialised)".into(),
@@ -378,12 +486,12 @@ impl Instance {
         let (t0, t1) = (self.time, self.time + h);
         let [x, theta] = &self.inputs;
         let motion = StepMotion {
-            translation: x.segment(t0, h),
-            rotation: theta.segment(t0, h),
+            translation: x.segment(t0, mode, tau),
+            rotation: theta.segment(t0, mode, tau),
         };
         // The engine runs on its own clock from 0; the FMU's start time is an offset.
         let offset = self.setup.start_time;
-        let shift = |s: HermiteSegment| HermiteSegment {
+        let shift = |s: InputSegment| InputSegment {
             t0: s.t0 - offset,
             ..s
         };
@@ -439,18 +547,25 @@ impl Instance {
         match &st.snapshot {
             Some(snap) => {
                 if self.sim.is_none() || self.setup != st.setup {
-                    self.setup = st.setup.clone();
-                    self.sim = None;
-                    self.initialize().map_err(|e| {
+                    // Built aside, so that a failure leaves this instance as it was.
+                    let mut fresh = Instance::new(self.name.clone(), self.resources.clone());
+                    fresh.setup = st.setup.clone();
+                    fresh.initialize().map_err(|e| {
                         Failure::Error(format!(
                             "the state's simulation cannot be rebuilt here: {}",
                             e.message()
                         ))
                     })?;
+                    let mut sim = fresh.sim.take().expect("initialised above");
+                    sim.restore(snap)
+                        .map_err(|e| Failure::Error(e.to_string()))?;
+                    self.setup = st.setup.clone();
+                    self.sim = Some(sim);
+                } else {
+                    let sim = self.sim.as_mut().expect("checked above");
+                    sim.restore(snap)
+                        .map_err(|e| Failure::Error(e.to_string()))?;
                 }
-                let sim = self.sim.as_mut().expect("initialised above");
-                sim.restore(snap)
-                    .map_err(|e| Failure::Error(e.to_string()))?;
             }
             None => {
                 self.setup = st.setup.clone();
@@ -531,13 +646,29 @@ fn apply_param(scene: &mut Scene, p: Param, v: f64) -> Result<(), &'static str> 
         PlatformA => scene.platform.a = v,
         PlatformB => scene.platform.b = v,
         Rtol => scene.solver.rtol = v,
+        QuasiStatic | Planar | BroadPhase | JacobianReuse => {
+            let switch = match v as i32 {
+                vars::FIDELITY_ON => Switch::On,
+                vars::FIDELITY_OFF => Switch::Off,
+                _ => Switch::Auto,
+            };
+            let f = &mut scene.fidelity;
+            *match p {
+                QuasiStatic => &mut f.quasi_static,
+                Planar => &mut f.planar,
+                BroadPhase => &mut f.broad_phase,
+                _ => &mut f.jacobian_reuse,
+            } = switch;
+        }
+        // Read by the instance itself, not by the scene.
+        InputInterpolation | InputSmoothing | InputBandwidth | InputSpeed => {}
     }
     Ok(())
 }
 
 const STATE_MAGIC: &[u8; 4] = b"IITF";
 /// Version of the serialized FMU state layout (the `StateData` struct of this module).
-pub const STATE_VERSION: u32 = 3;
+pub const STATE_VERSION: u32 = 4;
 
 /// The framing of the serialized FMU state (`src/codec.rs`).
 const STATE_FRAME: Frame = Frame {

@@ -5,9 +5,11 @@
 //! The layer is thin, after the Reference FMUs and rustls-ffi: every body runs inside
 //! `catch_unwind` (a panic becomes fmi2Fatal with a log message and never crosses the C boundary);
 //! every pointer is null-checked before a slice, a `CStr` or a reference is built from it; whether a
-//! call is allowed in the current state is decided by one table ([`states::Func`]); an Error moves
-//! the instance to the Error state (only get, reset and free remain) and a Fatal makes it
-//! unusable; the instance is owned through `Box::into_raw` at instantiate and `Box::from_raw`
+//! call is allowed in the current state is decided by one table ([`states::Func`]); a call that
+//! returns fmi2Error (a bad value, a call in the wrong state, a fixed parameter set after
+//! initialisation, a wrong communication point) is rejected and leaves the instance as it was, so
+//! the master can go on; fmi2Discard leaves the instance at the last good communication point in
+//! the stepFailed state (fmi2SetFMUstate rolls it back); a Fatal makes it unusable; the instance is owned through `Box::into_raw` at instantiate and `Box::from_raw`
 //! exactly once at free, an FMU state likewise at get/deserialize and free. No global state:
 //! instances are independent.
 //!
@@ -92,7 +94,8 @@ impl Component {
             Err(Failure::Discard(_)) => {
                 (DISCARD, LogCategory::StatusDiscard, ModelState::StepFailed)
             }
-            Err(Failure::Error(_)) => (ERR, LogCategory::StatusError, ModelState::Error),
+            // A rejected call leaves the instance as it was (the Reference FMUs do the same).
+            Err(Failure::Error(_)) => (ERR, LogCategory::StatusError, self.inst.model_state),
             Err(Failure::Fatal(_)) => (FATAL, LogCategory::StatusFatal, ModelState::Fatal),
         };
         let msg = r.err().map(|f| f.message().to_owned()).unwrap_or_default();
@@ -329,7 +332,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 ) -> fmi2Status {
     let func = Func::SET_DEBUG_LOGGING;
     let body = |comp: &mut Component| {
-        comp.logging_on = logging_on != 0;
+        let on = logging_on != 0;
         // SAFETY: `categories` holds n C strings (caller).
         let Some(cats) = (unsafe { slice(categories, n) }) else {
             return comp.error(func, "categories is null");
@@ -337,23 +340,27 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
         if cats.is_empty() {
             // All categories; switching logging off keeps the failure reasons (they are off only
             // when named explicitly).
+            comp.logging_on = on;
             for c in LogCategory::ALL {
-                if comp.logging_on || !c.reports_failure() {
-                    comp.categories[c as usize] = comp.logging_on;
+                if on || !c.reports_failure() {
+                    comp.categories[c as usize] = on;
                 }
             }
             return OK;
         }
+        let mut categories = comp.categories;
         for &cat in cats {
             // SAFETY: each entry is a NUL-terminated string (caller).
             let Some(name) = (unsafe { str_arg(cat) }) else {
                 return comp.error(func, "a category is null or not UTF-8");
             };
             match LogCategory::from_name(name) {
-                Some(k) => comp.categories[k as usize] = comp.logging_on,
+                Some(k) => categories[k as usize] = on,
                 None => return comp.error(func, format!("unknown log category {name}")),
             }
         }
+        comp.logging_on = on;
+        comp.categories = categories;
         OK
     };
     // SAFETY: `c` is a live component (caller).
@@ -519,7 +526,11 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Sta
         let r = comp.inst.initialize();
         if r.is_ok() {
             comp.inst.model_state = ModelState::StepComplete;
-            let msg = format!("{}: static equilibrium reached", func.name);
+            let msg = format!(
+                "{}: static equilibrium reached; {}",
+                func.name,
+                comp.inst.mode_summary()
+            );
             comp.log(OK, LogCategory::Events, &msg);
         }
         comp.finish(func, r)
@@ -603,8 +614,11 @@ unsafe fn set_values<T: Copy>(
         let (Some(vrs), Some(vals)) = (unsafe { slice(vr, n) }, unsafe { slice(value, n) }) else {
             return comp.error(func, "the value reference or value array is null");
         };
+        // All or nothing: a rejected value undoes the ones set before it in the same call.
+        let before = (comp.inst.inputs, comp.inst.setup.clone());
         for (v, x) in vrs.iter().zip(vals.iter()) {
             if let Err(e) = set(&mut comp.inst, *v, *x) {
+                (comp.inst.inputs, comp.inst.setup) = before;
                 return comp.finish(func, Err(e));
             }
         }
@@ -720,11 +734,7 @@ pub unsafe extern "C" fn fmi2SetInteger(
 ) -> fmi2Status {
     // SAFETY: forwarded from the caller.
     unsafe {
-        set_values(c, Func::SET_INTEGER, vr, n, value, |_, v, _| {
-            Err(Failure::Error(format!(
-                "value reference {v} cannot be set (the only Integer variable is an output)"
-            )))
-        })
+        set_values(c, Func::SET_INTEGER, vr, n, value, Instance::set_integer)
     }
 }
 
@@ -979,8 +989,10 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
         let (Some(vrs), Some(orders), Some(vals)) = arrays else {
             return comp.error(func, "an array is null");
         };
+        let before = comp.inst.inputs;
         for k in 0..n {
             if let Err(e) = comp.inst.set_input_derivative(vrs[k], orders[k], vals[k]) {
+                comp.inst.inputs = before;
                 return comp.finish(func, Err(e));
             }
         }

@@ -20,7 +20,7 @@
 //! whatever the inputs are set to (`src/fmi/input_motion.rs`).
 
 use super::states::LogCategory;
-use super::variables::{Causality, VarType, Variable, VARIABLES};
+use super::variables::{Causality, VarType, Variable, ENUM_TYPES, VARIABLES};
 
 /// The GUID checked by `fmi2Instantiate`. Fixed: it names this model's interface.
 pub const GUID: &str = "{5f6a8c49-3608-4c07-a762-c80762f6a8c4}";
@@ -79,6 +79,8 @@ pub const UNITS: &[UnitDef] = &[
     unit("kg.m2", 1, 2, 0, 0),
     unit("N/m", 1, 0, -2, 0),
     unit("1", 0, 0, 0, 0),
+    unit("s", 0, 0, 1, 0),
+    unit("Hz", 0, 0, -1, 0),
 ];
 
 /// The sign conventions of the outputs (the text of `src/outputs.rs`), one item each: used by the
@@ -104,15 +106,20 @@ pub const SIGN_CONVENTIONS: &[&str] = &[
      My = -a F1 + a F2 + a F3, Mz = b F4 - b F5; a = platform_a, b = platform_b).",
 ];
 
-/// The text of `canInterpolateInputs`: how the prescribed proximal motion is interpolated within
-/// a communication step.
-pub const INPUT_INTERPOLATION: &str = "Within a communication step the proximal motion follows a \
-cubic Hermite from the current proximal position and velocity to the value set at the \
-communication point extrapolated over the step with the input derivative \
-(fmi2SetRealInputDerivatives, order 1 and 2) or, without it, the finite-difference slope of the \
-last two set values; positions and velocities never jump. The run starts at rest at the initial \
-placement: an input that is not zero or already moves at the start time is joined smoothly over \
-the first 10 ms (or the first step, if longer).";
+/// The text of `canInterpolateInputs`: what an input means within a communication step
+/// (`src/fmi/input_motion.rs`).
+pub const INPUT_CONVENTION: &str = "The value of x_in or theta_in set before fmi2DoStep(t, h) is \
+the input at t. Over the step it is held (input_interpolation = hold, the default: a zero-order \
+hold) or, with input_interpolation = extrapolate, extrapolated with the slope and curvature of the \
+last set values; in both modes the input derivatives of fmi2SetRealInputDerivatives (orders 1 and \
+2), when the master sets them for the step, are followed: the input is then x + dx s + ddx s^2/2. \
+The proximal end follows the input, and where the input jumps (a new held value, the start: the \
+wire starts at rest at the initial placement) the difference is blended out by a critically damped \
+second-order decay with the time constant input_smoothing (default 1 ms): positions and \
+velocities never jump, no step however short forces a large acceleration, and a jump is followed \
+with a delay of about 2 input_smoothing. The blend carries over communication points, so with \
+constant inputs (or inputs whose derivatives are set) the outputs do not depend on the \
+communication step.";
 
 /// The FMI causality attribute.
 pub fn causality_name(c: Causality) -> &'static str {
@@ -147,7 +154,7 @@ pub fn start_text(v: &Variable) -> Option<String> {
         Causality::Output => None,
         _ => Some(match v.var_type {
             VarType::Real => fmt_real(v.start),
-            VarType::Integer => format!("{}", v.start as i64),
+            VarType::Integer | VarType::Enumeration(_) => format!("{}", v.start as i64),
             VarType::String => String::new(),
         }),
     }
@@ -159,6 +166,7 @@ pub fn type_name(t: VarType) -> &'static str {
         VarType::Real => "Real",
         VarType::Integer => "Integer",
         VarType::String => "String",
+        VarType::Enumeration(_) => "Enumeration",
     }
 }
 
@@ -247,6 +255,26 @@ pub fn render() -> String {
         );
     }
     x.push_str("  </UnitDefinitions>\n");
+    x.push_str("  <TypeDefinitions>\n");
+    for t in ENUM_TYPES {
+        let _ = writeln!(
+            x,
+            "    <SimpleType name=\"{}\" description=\"{}\">\n      <Enumeration>",
+            escape(t.name),
+            escape(t.description)
+        );
+        for (k, (name, description)) in t.items.iter().enumerate() {
+            let _ = writeln!(
+                x,
+                "        <Item name=\"{}\" value=\"{}\" description=\"{}\"/>",
+                escape(name),
+                k + 1,
+                escape(description)
+            );
+        }
+        x.push_str("      </Enumeration>\n    </SimpleType>\n");
+    }
+    x.push_str("  </TypeDefinitions>\n");
     x.push_str("  <LogCategories>\n");
     for c in LogCategory::ALL {
         let _ = writeln!(
@@ -284,6 +312,9 @@ pub fn render() -> String {
         let _ = write!(x, "      <{}", type_name(v.var_type));
         if v.var_type == VarType::Real && !v.unit.is_empty() {
             let _ = write!(x, " unit=\"{}\"", escape(v.unit));
+        }
+        if let VarType::Enumeration(t) = v.var_type {
+            let _ = write!(x, " declaredType=\"{}\"", escape(t.name));
         }
         if let Some(s) = start_text(v) {
             let _ = write!(x, " start=\"{}\"", escape(&s));
@@ -365,7 +396,7 @@ pub fn render_documentation() -> String {
         let _ = writeln!(h, "<li>{}</li>", escape(s));
     }
     h.push_str("</ul>\n<h2>Inputs within a communication step</h2>\n");
-    let _ = writeln!(h, "<p>{}</p>", escape(INPUT_INTERPOLATION));
+    let _ = writeln!(h, "<p>{}</p>", escape(INPUT_CONVENTION));
     h.push_str("<h2>Log categories</h2>\n<ul>\n");
     for c in LogCategory::ALL {
         let _ = writeln!(

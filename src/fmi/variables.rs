@@ -10,7 +10,76 @@ pub enum VarType {
     Real,
     Integer,
     String,
+    /// An Enumeration of the declared type (set and got with fmi2SetInteger/fmi2GetInteger; the
+    /// value of the k-th item is k, from 1).
+    Enumeration(&'static EnumType),
 }
+
+/// An Enumeration type of `TypeDefinitions`: its name and its items (name, description); the
+/// value of the k-th item is k, from 1.
+#[derive(Debug, PartialEq, Eq)]
+pub struct EnumType {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub items: &'static [(&'static str, &'static str)],
+}
+
+impl EnumType {
+    /// The name of the item with value `value`, if any.
+    pub fn item(&self, value: i32) -> Option<&'static str> {
+        usize::try_from(value)
+            .ok()
+            .and_then(|k| k.checked_sub(1))
+            .and_then(|k| self.items.get(k))
+            .map(|(name, _)| *name)
+    }
+
+    /// The item names joined for a message: `1 (auto), 2 (on), 3 (off)`.
+    pub fn listing(&self) -> String {
+        self.items
+            .iter()
+            .enumerate()
+            .map(|(k, (name, _))| format!("{} ({name})", k + 1))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+/// The switch of a model reduction, as the scene's `fidelity` has it (docs/scene.md).
+pub static FIDELITY: EnumType = EnumType {
+    name: "Fidelity",
+    description: "Switch of a model reduction: auto decides from what the FMU knows, on forces it (an error at initialisation when it cannot apply), off never uses it",
+    items: &[
+        ("auto", "Decided by the FMU (see the parameter's description)"),
+        ("on", "Always; an error at fmi2ExitInitializationMode when the reduction cannot apply"),
+        ("off", "Never: the full model"),
+    ],
+};
+
+/// Value of the `auto` item of [`FIDELITY`].
+pub const FIDELITY_AUTO: i32 = 1;
+/// Value of the `on` item of [`FIDELITY`].
+pub const FIDELITY_ON: i32 = 2;
+/// Value of the `off` item of [`FIDELITY`].
+pub const FIDELITY_OFF: i32 = 3;
+
+/// What an input means within a communication step (`src/fmi/input_motion.rs`).
+pub static INPUT_INTERPOLATION: EnumType = EnumType {
+    name: "InputInterpolation",
+    description: "What the value set before fmi2DoStep(t, h) means over the step",
+    items: &[
+        ("hold", "Zero-order hold: the value holds over the step, or follows the input derivatives when the master sets them"),
+        ("extrapolate", "Smooth ramp: without input derivatives, the value is extrapolated with the slope and curvature of the last set values"),
+    ],
+};
+
+/// Value of the `hold` item of [`INPUT_INTERPOLATION`].
+pub const INTERPOLATION_HOLD: i32 = 1;
+/// Value of the `extrapolate` item of [`INPUT_INTERPOLATION`].
+pub const INTERPOLATION_EXTRAPOLATE: i32 = 2;
+
+/// Every Enumeration type, in `TypeDefinitions` order.
+pub const ENUM_TYPES: &[&EnumType] = &[&FIDELITY, &INPUT_INTERPOLATION];
 
 /// FMI causality.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -27,7 +96,7 @@ pub enum InputId {
     Theta = 1,
 }
 
-/// The Real parameters, in table order; each names the scene field it overrides
+/// The parameters but the scene file (Real, and the Enumerations), in table order; each names the scene field it overrides
 /// (`Instance::apply_overrides` in `src/fmi/instance.rs` has one arm per parameter).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Param {
@@ -56,10 +125,27 @@ pub enum Param {
     PlatformA,
     PlatformB,
     Rtol,
+    /// `fidelity.quasi_static` (Enumeration [`FIDELITY`]).
+    QuasiStatic,
+    /// `fidelity.planar` (Enumeration [`FIDELITY`]).
+    Planar,
+    /// `fidelity.broad_phase` (Enumeration [`FIDELITY`]).
+    BroadPhase,
+    /// `fidelity.jacobian_reuse` (Enumeration [`FIDELITY`]).
+    JacobianReuse,
+    /// What an input means within a step (Enumeration [`INPUT_INTERPOLATION`]).
+    InputInterpolation,
+    /// Time constant of the blend that joins the path to a new input value \[s\].
+    InputSmoothing,
+    /// Declared input bandwidth \[Hz\] (the quasi-static `auto` criterion).
+    InputBandwidth,
+    /// Declared peak translation speed \[m/s\] (the quasi-static `auto` criterion).
+    InputSpeed,
 }
 
-/// Number of Real parameters ([`Param`] variants).
-pub const N_PARAMS: usize = Param::Rtol as usize + 1;
+/// Number of parameters but the scene file ([`Param`] variants; an Enumeration's value is held
+/// as a float).
+pub const N_PARAMS: usize = Param::InputSpeed as usize + 1;
 
 /// What a variable is bound to inside the FMU.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -68,7 +154,7 @@ pub enum Role {
     Input(InputId),
     /// An output: the column of the same name in `outputs::COLUMNS`.
     Output,
-    /// A Real parameter.
+    /// A Real or Enumeration parameter.
     Param(Param),
     /// The `scene_file` String parameter.
     SceneFile,
@@ -170,7 +256,35 @@ pub const VR_TIP_JZ: u32 = 121;
 pub const VR_PLATFORM_A: u32 = 122;
 pub const VR_PLATFORM_B: u32 = 123;
 pub const VR_RTOL: u32 = 124;
+pub const VR_QUASI_STATIC: u32 = 130;
+pub const VR_PLANAR: u32 = 131;
+pub const VR_BROAD_PHASE: u32 = 132;
+pub const VR_JACOBIAN_REUSE: u32 = 133;
+pub const VR_INPUT_INTERPOLATION: u32 = 134;
+pub const VR_INPUT_SMOOTHING: u32 = 135;
+pub const VR_INPUT_BANDWIDTH: u32 = 136;
+pub const VR_INPUT_SPEED: u32 = 137;
 pub const VR_SCENE_FILE: u32 = 200;
+
+const fn enumeration(
+    name: &'static str,
+    vr: u32,
+    p: Param,
+    t: &'static EnumType,
+    start: i32,
+    description: &'static str,
+) -> Variable {
+    Variable {
+        name,
+        vr,
+        var_type: VarType::Enumeration(t),
+        causality: Causality::Parameter,
+        role: Role::Param(p),
+        unit: "",
+        start: start as f64,
+        description,
+    }
+}
 
 /// Every variable, in modelDescription order.
 pub const VARIABLES: &[Variable] = &[
@@ -234,6 +348,14 @@ pub const VARIABLES: &[Variable] = &[
     real("platform_a", VR_PLATFORM_A, Role::Param(Param::PlatformA), "m", 0.1, "Platform dimension a of Eq. 3.2"),
     real("platform_b", VR_PLATFORM_B, Role::Param(Param::PlatformB), "m", 0.1, "Platform dimension b of Eq. 3.2"),
     real("rtol", VR_RTOL, Role::Param(Param::Rtol), "1", 1.0e-4, "Relative tolerance of the integrator"),
+    enumeration("quasi_static", VR_QUASI_STATIC, Param::QuasiStatic, &FIDELITY, FIDELITY_AUTO, "Quasi-static mode (no inertia, for inputs far below the lowest natural frequency f1). auto: quasi-static when input_bandwidth > 0 is at most f1/10 and the inertia of input_speed is below 1 % of the tip preload (docs/quasi_static.md), else dynamic; unset, the scene file's fidelity.quasi_static applies"),
+    enumeration("planar", VR_PLANAR, Param::Planar, &FIDELITY, FIDELITY_AUTO, "Planar model (3 DOF per node while the motion stays in the tube's plane). auto: on when the scene is planar, 3-D from the first proximal rotation on; on: an error when the scene is not planar"),
+    enumeration("broad_phase", VR_BROAD_PHASE, Param::BroadPhase, &FIDELITY, FIDELITY_AUTO, "Contact broad phase (exact). auto = on"),
+    enumeration("jacobian_reuse", VR_JACOBIAN_REUSE, Param::JacobianReuse, &FIDELITY, FIDELITY_AUTO, "Newton iteration matrix kept across steps while Newton converges (error-controlled). auto = on"),
+    enumeration("input_interpolation", VR_INPUT_INTERPOLATION, Param::InputInterpolation, &INPUT_INTERPOLATION, INTERPOLATION_HOLD, "What x_in, theta_in set before fmi2DoStep(t, h) mean over the step: hold (a held value stays held; the input derivatives, when set, are followed) or extrapolate (without derivatives, slope and curvature of the last set values)"),
+    real("input_smoothing", VR_INPUT_SMOOTHING, Role::Param(Param::InputSmoothing), "s", 1.0e-3, "Time constant of the critically damped blend that joins the proximal path to a new input value (> 0): no force spike from a jump or a tiny step; a jump is followed with a delay of 2 input_smoothing"),
+    real("input_bandwidth", VR_INPUT_BANDWIDTH, Role::Param(Param::InputBandwidth), "Hz", 0.0, "Highest frequency the master's inputs will contain (0: not declared, quasi_static auto means dynamic)"),
+    real("input_speed", VR_INPUT_SPEED, Role::Param(Param::InputSpeed), "m/s", 0.0, "Peak translation speed the master's x_in will have (for the quasi-static auto criterion's inertia test)"),
 ];
 
 /// The variable with value reference `vr`, if any.
@@ -272,7 +394,10 @@ mod tests {
         assert_eq!(params.len(), N_PARAMS);
         for (k, p) in params.into_iter().enumerate() {
             assert_eq!(p as usize, k, "{p:?}");
-            assert_eq!(param_variable(p).var_type, VarType::Real);
+            assert!(matches!(
+                param_variable(p).var_type,
+                VarType::Real | VarType::Enumeration(_)
+            ));
         }
     }
 
