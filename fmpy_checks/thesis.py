@@ -34,7 +34,8 @@ def out_dir() -> Path:
 
 def input_signal(duration: float, dt: float, x_in: Callable | None = None, theta_in: Callable | None = None):
     """An fmpy input signal sampled every `dt` on [0, duration] (fmpy interpolates linearly in
-    between; the FMU then builds its own cubic Hermite segments from the sampled values).
+    between and sets the value at each communication point; `simulate` has the FMU extrapolate
+    the sampled values, `input_interpolation = extrapolate`).
     `x_in(t)` [m] and `theta_in(t)` [rad] take a numpy array of times."""
     n = int(round(duration / dt))
     t = np.linspace(0.0, n * dt, n + 1)
@@ -60,10 +61,12 @@ def simulate(
 ):
     """Runs the FMU with `scene_file = scene` (a file name in resources/) for `duration` seconds
     with communication step `step`; returns fmpy's structured result (a row per communication
-    point)."""
+    point). The thesis' inputs are smooth profiles that fmpy samples without derivatives, so the
+    FMU extrapolates them from the last set values (`input_interpolation = extrapolate`, 2)
+    unless `start_values` says otherwise."""
     from fmpy import simulate_fmu
 
-    sv = {"scene_file": scene}
+    sv = {"scene_file": scene, "input_interpolation": 2}
     sv.update(start_values or {})
     return simulate_fmu(
         unzipdir,

@@ -235,8 +235,8 @@ fn misuse_gives_an_error_status_and_a_message() {
         assert_eq!(fmi2Reset(c), fmi2Status_fmi2OK);
         assert_eq!(init(c, None), fmi2Status_fmi2OK);
         assert_eq!(fmi2DoStep(c, 0.0, -1e-3, 1), fmi2Status_fmi2Error);
-        // After an error only get, reset and free are allowed.
-        assert_eq!(fmi2DoStep(c, 0.0, 1e-3, 1), fmi2Status_fmi2Error);
+        // A rejected call leaves the instance as it was: the right step goes on.
+        assert_eq!(fmi2DoStep(c, 0.0, 1e-3, 1), fmi2Status_fmi2OK);
         fmi2FreeInstance(c);
 
         // A bad scene file: the error names the file and the problem.

@@ -733,9 +733,7 @@ pub unsafe extern "C" fn fmi2SetInteger(
     value: *const fmi2Integer,
 ) -> fmi2Status {
     // SAFETY: forwarded from the caller.
-    unsafe {
-        set_values(c, Func::SET_INTEGER, vr, n, value, Instance::set_integer)
-    }
+    unsafe { set_values(c, Func::SET_INTEGER, vr, n, value, Instance::set_integer) }
 }
 
 /// # Safety
