@@ -94,7 +94,9 @@ def sine_velocity(amplitude: float, frequency: float, t):
 @pytest.fixture(scope="session")
 def simulate(unzipdir):
     """simulate(amplitude, frequency, duration, step, **kwargs) -> fmpy result (structured array)
-    with every output recorded at each communication point."""
+    with every output recorded at each communication point. fmpy sets the sampled sine without
+    derivatives, so the FMU extrapolates it (`input_interpolation = extrapolate`, 2) unless
+    `start_values` says otherwise; with the default `hold` a sampled sine is a staircase."""
     from fmpy import simulate_fmu
 
     def run(amplitude, frequency, duration, step, start_values=None, set_input_derivatives=False):
@@ -105,7 +107,7 @@ def simulate(unzipdir):
             stop_time=duration,
             output_interval=step,
             input=sine_input(amplitude, frequency, duration),
-            start_values=start_values or {},
+            start_values={"input_interpolation": 2, **(start_values or {})},
             set_input_derivatives=set_input_derivatives,
         )
 

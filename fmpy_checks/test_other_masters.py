@@ -2,8 +2,8 @@
 Simulation Platform's co-simulation library, which loads FMUs through FMI Library) and FMI++
 (`fmipp`). Each drives the default scene with x_in = 20 mm·sin(2π·1 Hz·t), 1 ms communication steps
 for 2 s, as fmpy's simulate_fmu does (the sine's value at each communication point, set before the
-step); every Real output must agree with fmpy's within 1e-3 of its scale, max(1, max |fmpy|) in
-SI units.
+step, with `input_interpolation = extrapolate` as the fmpy run); every Real output must agree with
+fmpy's within 1e-3 of its scale, max(1, max |fmpy|) in SI units.
 
 They need not agree bit for bit: each master computes the communication points its own way
 (libcosim counts time in nanoseconds), and the last bits of the step sizes differ.
@@ -58,6 +58,7 @@ def test_libcosim_agrees_with_fmpy(fmu_path, default_run, real_outputs):
     observer = CosimObserver.create_last_value()
     execution.add_observer(observer=observer)
     vr_x_in = 1  # x_in (src/fmi/variables.rs)
+    execution.integer_initial_value(slave, 134, 2)  # input_interpolation = extrapolate
     vrs = [v.valueReference for v in real_outputs]
     rows = []
     for k in range(N_STEPS):
@@ -73,6 +74,7 @@ def test_fmipp_agrees_with_fmpy(fmu_path, default_run, real_outputs, tmp_path):
     uri = fmipp.extractFMU(str(fmu_path), str(tmp_path))
     fmu = fmipp.FMUCoSimulationV2(uri, "InstrumentInTube", False, 1e-9)
     assert fmu.instantiate("fmipp", 0.0, False, False) == fmipp.statusOK
+    assert fmu.setIntegerValue("input_interpolation", 2) == fmipp.statusOK  # extrapolate
     assert fmu.initialize(0.0, True, DEFAULT_DURATION) == fmipp.statusOK
     rows = []
     for k in range(N_STEPS):

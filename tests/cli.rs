@@ -58,3 +58,30 @@ fn wire_sim_writes_a_csv_with_units_and_finite_values() {
     assert!(err.contains(":1:"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn wire_sim_help_prints_the_options_and_exits_0() {
+    let out = Command::new(env!("CARGO_BIN_EXE_wire_sim"))
+        .arg("--help")
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{:?}", out.status);
+    let text = String::from_utf8(out.stdout).unwrap();
+    for option in [
+        "usage: wire_sim SCENE.json",
+        "--output",
+        "--quiet",
+        "--help",
+    ] {
+        assert!(text.contains(option), "{option} missing from {text}");
+    }
+    // A wrong command line is still an error (status 2) with the usage on stderr.
+    let out = Command::new(env!("CARGO_BIN_EXE_wire_sim"))
+        .arg("--bogus")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8(out.stderr)
+        .unwrap()
+        .contains("unknown option --bogus"));
+}

@@ -1,10 +1,11 @@
 //! Stand-alone runner: simulates a scene file with its own input profiles and writes a CSV.
 //!
 //! ```text
-//! cargo run --release --bin wire_sim -- scenes/ch4_translation.json -o out.csv [--quiet]
+//! target/release/wire_sim scenes/ch4_translation.json -o out.csv [--quiet]
 //! ```
-//! The CSV header names each column with its unit, e.g. `x_out [m]`. Progress goes to stderr on
-//! runs longer than a second of wall time.
+//! (built by `cargo build --release`, or run through `cargo run --release --bin wire_sim --`).
+//! `--help` prints the usage and exits with 0. The CSV header names each column with its unit,
+//! e.g. `x_out [m]`. Progress goes to stderr on runs longer than a second of wall time.
 
 use instrument_in_tube::engine::Simulation;
 use instrument_in_tube::outputs::COLUMNS;
@@ -31,7 +32,7 @@ fn parse_args() -> Result<Args, String> {
                 output = Some(PathBuf::from(it.next().ok_or("-o needs a file name")?))
             }
             "-q" | "--quiet" => quiet = true,
-            "-h" | "--help" => return Err(String::new()),
+            "-h" | "--help" => return Err(HELP.into()),
             _ if a.starts_with('-') => return Err(format!("unknown option {a}")),
             _ => {
                 if scene.replace(PathBuf::from(&a)).is_some() {
@@ -119,14 +120,36 @@ fn mode_line(sim: &Simulation) -> String {
     }
 }
 
+const USAGE: &str = "usage: wire_sim SCENE.json [-o OUT.csv] [--quiet]";
+
+/// The text of `--help`.
+const HELP: &str = "--help";
+
+fn help() -> String {
+    format!(
+        "{USAGE}\n\n\
+Simulates a scene file (JSON, docs/scene.md) with its own input profiles (the scene's `inputs`) \
+and writes a CSV with a row per output interval, units in the header.\n\n\
+  SCENE.json          the scene, e.g. scenes/ch4_translation.json\n\
+  -o, --output FILE   the CSV to write (default: the scene's name with .csv)\n\
+  -q, --quiet         no progress, mode or statistics on stderr\n\
+  -h, --help          this text\n\n\
+On stderr: progress, the mode (quasi-static or dynamic, with the numbers of the `auto` \
+criterion) and the integrator statistics. Exit status 0 on success, 1 when the run fails, \
+2 on a wrong command line."
+    )
+}
+
 fn main() -> ExitCode {
     let args = match parse_args() {
         Ok(a) => a,
+        Err(msg) if msg == HELP => {
+            println!("{}", help());
+            return ExitCode::SUCCESS;
+        }
         Err(msg) => {
-            if !msg.is_empty() {
-                eprintln!("error: {msg}");
-            }
-            eprintln!("usage: wire_sim SCENE.json [-o OUT.csv] [--quiet]");
+            eprintln!("error: {msg}");
+            eprintln!("{USAGE} (--help for the options)");
             return ExitCode::from(2);
         }
     };
