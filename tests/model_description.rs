@@ -212,7 +212,28 @@ fn xml_variables_agree_with_the_table() {
 
 #[test]
 fn documentation_lists_every_variable() {
-    let html = model_description::render_documentation();
+    let scenes = vec![(
+        "ch4_rotation.json".to_string(),
+        "Fine manipulation in rotation".to_string(),
+    )];
+    let html = model_description::render_documentation(&scenes);
+    for section in [
+        "What it is",
+        "First run (fmpy)",
+        "Control use",
+        "Model reductions",
+        "Inputs within a communication step",
+        "Errors",
+        "Packed scenes",
+        "<code>ch4_rotation.json</code>",
+        "Enumeration Fidelity",
+    ] {
+        assert!(html.contains(section), "{section}");
+    }
+    // The page speaks of the FMU, not of paths outside it or the project's history.
+    for word in ["/work/", "session", "issue "] {
+        assert!(!html.contains(word), "{word}");
+    }
     for v in VARIABLES {
         assert!(
             html.contains(&format!("<code>{}</code>", v.name)),

@@ -30,7 +30,8 @@
 //!   `<target>/release/libinstrument_in_tube.so` (`--native`);
 //! * `resources/`: every `scenes/*.json`, and `resources/default_scene.json`, a copy of
 //!   `scenes/ch4_translation.json`;
-//! * `documentation/index.html`: the variable table, the sign conventions and the input interpolation.
+//! * `documentation/index.html`: what the FMU is, a first run, control use, the reductions, the
+//!   input convention, errors, the packed scenes, the variables, the sign conventions.
 
 use instrument_in_tube::fmi::model_description::{self, MODEL_IDENTIFIER};
 use std::io::Write;
@@ -312,7 +313,17 @@ fn package(opts: &Options) -> Result<PathBuf, String> {
         .find(|(n, _)| n == DEFAULT_SCENE)
         .map(|(_, b)| b.clone())
         .unwrap_or_default();
-    let doc = model_description::render_documentation();
+    let listed: Vec<(String, String)> = scenes
+        .iter()
+        .map(|(name, bytes)| {
+            let description = serde_json::from_slice::<serde_json::Value>(bytes)
+                .ok()
+                .and_then(|v| v["description"].as_str().map(str::to_owned))
+                .unwrap_or_default();
+            (name.clone(), description)
+        })
+        .collect();
+    let doc = model_description::render_documentation(&listed);
 
     let out = match &opts.out {
         Some(p) => p.clone(),

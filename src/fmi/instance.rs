@@ -546,25 +546,27 @@ impl Instance {
     pub fn restore(&mut self, st: &InstanceState) -> FmiResult {
         match &st.snapshot {
             Some(snap) => {
-                if self.sim.is_none() || self.setup != st.setup {
-                    // Built aside, so that a failure leaves this instance as it was.
-                    let mut fresh = Instance::new(self.name.clone(), self.resources.clone());
-                    fresh.setup = st.setup.clone();
-                    fresh.initialize().map_err(|e| {
-                        Failure::Error(format!(
-                            "the state's simulation cannot be rebuilt here: {}",
-                            e.message()
-                        ))
-                    })?;
-                    let mut sim = fresh.sim.take().expect("initialised above");
-                    sim.restore(snap)
-                        .map_err(|e| Failure::Error(e.to_string()))?;
-                    self.setup = st.setup.clone();
-                    self.sim = Some(sim);
-                } else {
-                    let sim = self.sim.as_mut().expect("checked above");
-                    sim.restore(snap)
-                        .map_err(|e| Failure::Error(e.to_string()))?;
+                let same_setup = self.setup == st.setup;
+                match self.sim.as_mut() {
+                    Some(sim) if same_setup => sim
+                        .restore(snap)
+                        .map_err(|e| Failure::Error(e.to_string()))?,
+                    _ => {
+                        // Built aside, so that a failure leaves this instance as it was.
+                        let mut fresh = Instance::new(self.name.clone(), self.resources.clone());
+                        fresh.setup = st.setup.clone();
+                        fresh.initialize().map_err(|e| {
+                            Failure::Error(format!(
+                                "the state's simulation cannot be rebuilt here: {}",
+                                e.message()
+                            ))
+                        })?;
+                        let mut sim = fresh.sim.take().expect("initialised above");
+                        sim.restore(snap)
+                            .map_err(|e| Failure::Error(e.to_string()))?;
+                        self.setup = st.setup.clone();
+                        self.sim = Some(sim);
+                    }
                 }
             }
             None => {

@@ -344,8 +344,109 @@ pub fn render() -> String {
     x
 }
 
-/// `documentation/index.html`: the variable table, the sign conventions and the input interpolation.
-pub fn render_documentation() -> String {
+/// A paragraph of the documentation page: a heading and its HTML body.
+type Section = (&'static str, &'static str);
+
+/// The newcomer's sections of `documentation/index.html` (HTML; the README has the same text).
+const GUIDE: &[Section] = &[
+    (
+        "What it is",
+        "<p>A thin flexible wire (a surgical instrument) in the curved, rigid access channel of an \
+         endoscope, after J.P. Khatait's thesis (Univ. Twente, 2013): a 3-D beam with contact and \
+         regularised Coulomb friction against the tube wall. The master sets the proximal \
+         translation <code>x_in</code> [m] and rotation <code>theta_in</code> [rad] at each \
+         communication step and reads the forces (<code>F_in</code>, <code>M_in</code>, the tip \
+         load <code>F_out</code>, the platform wrench and load cells) and the tip motion \
+         (<code>x_out</code>, <code>theta_out</code>, ...). The wire starts at rest in static \
+         equilibrium at the initial placement.</p>",
+    ),
+    (
+        "First run (fmpy)",
+        "<pre>import numpy as np\nfrom fmpy import simulate_fmu\n\n\
+t = np.linspace(0.0, 2.0, 2001)                 # x_in = 20 mm sin(2 pi 1 Hz t), sampled\n\
+u = np.zeros(t.size, dtype=[(\"time\", float), (\"x_in\", float), (\"theta_in\", float)])\n\
+u[\"time\"], u[\"x_in\"] = t, 0.02 * np.sin(2 * np.pi * t)\n\
+r = simulate_fmu(\"/path/to/InstrumentInTube.fmu\", stop_time=2.0, output_interval=1e-3,\n\
+                 input=u, start_values={\"input_interpolation\": 2})  # extrapolate the samples\n\
+k = np.searchsorted(r[\"time\"], 1.5)             # retracting at full speed\n\
+print(np.log(r[\"F_in\"][k] / r[\"F_out\"][k]))     # 0.302, about +mu pi/2 (capstan)</pre>\
+         <p>The communication step is fmpy's <code>output_interval</code>.</p>",
+    ),
+    (
+        "Control use",
+        "<p>Near rest, F_in responds to the proximal motion like a damper in parallel with a \
+         spring: F_in &#8776; F_0 &#8722; G&#183;dx_in/dt &#8722; K&#183;x_in (tension positive). On the \
+         default scene G is about 300 N&#183;s/m over the first milliseconds and 2000&#8211;2400 \
+         N&#183;s/m in steady creep (the regularised friction), K about 1e4 N/m over 50 ms (the \
+         wall's grip). Command a speed (a velocity-form PI, x_in the integral of the speed) and pass \
+         it as the input derivative of x_in; a position-form PI differentiates its own output \
+         through the damper (a loop gain of G&#183;Kp/h per step) and diverges unless Kp is far below \
+         h/G. Under a held input the regularised friction creeps: the force relaxes slowly and the \
+         tip keeps moving. Rotation: once wound up, the tip follows the proximal end with a gain \
+         of about 0.93 behind a friction lag. The source repository's <code>examples/</code> has a \
+         force loop and a tip-angle loop through fmpy and a force loop through libcosim, with \
+         their gains and stable ranges.</p>",
+    ),
+    (
+        "Model reductions",
+        "<p>The parameters <code>quasi_static</code>, <code>planar</code>, \
+         <code>broad_phase</code> and <code>jacobian_reuse</code> are of the Enumeration type \
+         <code>Fidelity</code>: auto (1), on (2), off (3), set with fmi2SetInteger before \
+         fmi2ExitInitializationMode; unset, the scene file's <code>fidelity</code> applies. \
+         <b>quasi_static</b> (no inertia): <i>auto</i> is quasi-static when the master declares \
+         <code>input_bandwidth</code> &gt; 0 [Hz] at most a tenth of the lowest natural frequency \
+         f1 of the initial equilibrium (228 Hz on the default scene), the model dissipates and \
+         the inertia of a translation at <code>input_speed</code> [m/s] stays below 1 % of the tip \
+         preload; dynamic when no bandwidth is declared. On the default scene rotated by \
+         (pi/2)&#183;sin(2 pi 2 Hz t) the quasi-static run is within 0.06 % (theta_out) and 0.35 % \
+         (M_in) RMS of the dynamic one at 1790x less CPU. <b>planar</b> (3 DOF per node): \
+         <i>auto</i> when the scene is planar, 3-D from the first proximal rotation on (exact); \
+         <i>on</i> for a scene that is not planar is an error at initialisation naming the \
+         condition. <b>broad_phase</b> (exact) and <b>jacobian_reuse</b> (error-controlled): \
+         <i>auto</i> = on. fmi2ExitInitializationMode logs the mode chosen (logEvents).</p>",
+    ),
+    (
+        "Inputs within a communication step",
+        "<p>The value set before fmi2DoStep(t, h) is the input at t. With \
+         <code>input_interpolation</code> = hold (1, the default) it is held over the step; with \
+         extrapolate (2) it is continued with the slope and curvature of the last set values. In \
+         both, input derivatives set with fmi2SetRealInputDerivatives (orders 1 and 2) are \
+         followed: the input is x + dx&#183;s + ddx&#183;s&#178;/2. Where the input jumps (a new held \
+         value, the start) the proximal end joins it by a critically damped blend with the time \
+         constant <code>input_smoothing</code> (1 ms): no jump of position or velocity, no force \
+         spike from a short step, a delay of about 2 input_smoothing after a jump. The blend \
+         carries over communication points, so with constant inputs (or inputs with derivatives) \
+         the outputs do not depend on the communication step. A smooth signal sampled without \
+         derivatives is best given with extrapolate; held, it is a staircase the wire follows in \
+         small stick-slip motions (slower to simulate).</p>",
+    ),
+    (
+        "Errors",
+        "<p>A rejected call (a fixed parameter after initialisation, a non-finite value, a value \
+         that is not an Enumeration item, a wrong communication point or step size, a function \
+         called in the wrong state, an unknown value reference) returns fmi2Error with a message \
+         and leaves the instance as it was; a call setting several values is all or nothing. An \
+         error at fmi2ExitInitializationMode leaves the instance in initialization mode to be \
+         corrected. A step the integrator cannot complete returns fmi2Discard with the reason: the \
+         instance stays at the last good point, and fmi2SetFMUstate restarts it from a saved \
+         state. The reasons of fmi2Discard, fmi2Error and fmi2Fatal reach the logger also with \
+         logging off.</p>",
+    ),
+    (
+        "Scene file and parameters",
+        "<p>The parameter <code>scene_file</code> names a JSON scene (wire, tube, contact, tip \
+         load, platform, solver). Empty means <code>resources/default_scene.json</code> (the \
+         chapter-4 translation scene, Table 4.1); a relative path is looked up in \
+         <code>resources/</code>, where the scenes listed below are packed; an absolute path is \
+         used as is. A scalar parameter the master sets overrides the scene file's value; one that \
+         does not apply to the scene is an error at fmi2ExitInitializationMode.</p>",
+    ),
+];
+
+/// `documentation/index.html`: the newcomer's guide, the packed scenes (`scenes`: file name and
+/// description), the variable table, the Enumeration types, the sign conventions and the log
+/// categories.
+pub fn render_documentation(scenes: &[(String, String)]) -> String {
     use std::fmt::Write;
     let mut h = String::new();
     h.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
@@ -353,10 +454,9 @@ pub fn render_documentation() -> String {
     h.push_str(
         "<style>body{font-family:sans-serif;max-width:70em;margin:2em auto;line-height:1.4}\
          table{border-collapse:collapse}td,th{border:1px solid #999;padding:.2em .5em;text-align:left}\
-         th{background:#eee}code{background:#f4f4f4}</style>\n</head>\n<body>\n",
+         th{background:#eee}code,pre{background:#f4f4f4}</style>\n</head>\n<body>\n",
     );
     let _ = writeln!(h, "<h1>{} (FMI 2.0 Co-Simulation)</h1>", escape(MODEL_NAME));
-    let _ = writeln!(h, "<p>{}.</p>", escape(DESCRIPTION));
     let _ = writeln!(
         h,
         "<p>GUID <code>{}</code>, version {}. Default experiment: 0 to {} s, communication step {} s.</p>",
@@ -365,37 +465,71 @@ pub fn render_documentation() -> String {
         fmt_real(DEFAULT_EXPERIMENT.1),
         fmt_real(DEFAULT_EXPERIMENT.2)
     );
-    h.push_str("<h2>Scene file</h2>\n<p>The parameter <code>scene_file</code> names a JSON scene \
-        (wire, tube, contact, tip load, platform, solver). Empty means the default scene \
-        <code>resources/default_scene.json</code> (the chapter-4 translation scene, Table 4.1); a \
-        relative path is looked up in <code>resources/</code>, where the thesis scenes are packed. \
-        A scalar parameter that the master sets overrides the scene file's value; one that does not \
-        apply to the loaded scene is an error at fmi2ExitInitializationMode. The format is \
-        described in docs/scene.md of the source repository.</p>\n");
-    h.push_str("<h2>Variables</h2>\n<table>\n<tr><th>name</th><th>value reference</th><th>type</th><th>causality</th><th>unit</th><th>start</th><th>description</th></tr>\n");
+    for (title, body) in GUIDE {
+        let _ = writeln!(h, "<h2>{title}</h2>\n{body}");
+    }
+    h.push_str(
+        "<h2>Packed scenes</h2>\n<table>\n<tr><th>scene_file</th><th>description</th></tr>\n",
+    );
+    for (name, description) in scenes {
+        let _ = writeln!(
+            h,
+            "<tr><td><code>{}</code></td><td>{}</td></tr>",
+            escape(name),
+            escape(description)
+        );
+    }
+    h.push_str("</table>\n<h2>Variables</h2>\n<table>\n<tr><th>name</th><th>value reference</th><th>type</th><th>causality</th><th>unit</th><th>start</th><th>description</th></tr>\n");
     for v in VARIABLES {
         let start = match start_text(v) {
             Some(s) if v.var_type == VarType::String && s.is_empty() => "\"\"".to_string(),
-            Some(s) => s,
+            Some(s) => match v.var_type {
+                VarType::Enumeration(t) => {
+                    format!("{s} ({})", t.item(v.start as i32).unwrap_or("?"))
+                }
+                _ => s,
+            },
             None => "–".to_string(),
+        };
+        let ty = match v.var_type {
+            VarType::Enumeration(t) => format!("Enumeration {}", t.name),
+            t => type_name(t).to_string(),
         };
         let _ = writeln!(
             h,
             "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             escape(v.name),
             v.vr,
-            type_name(v.var_type),
+            escape(&ty),
             causality_name(v.causality),
             escape(v.unit),
             escape(&start),
             escape(v.description)
         );
     }
-    h.push_str("</table>\n<h2>Sign conventions</h2>\n<ul>\n");
+    h.push_str("</table>\n<h2>Enumeration types</h2>\n<ul>\n");
+    for t in ENUM_TYPES {
+        let items: Vec<String> = t
+            .items
+            .iter()
+            .enumerate()
+            .map(|(k, (name, d))| {
+                format!("{} = <code>{}</code>: {}", k + 1, escape(name), escape(d))
+            })
+            .collect();
+        let _ = writeln!(
+            h,
+            "<li><code>{}</code> ({}): {}</li>",
+            escape(t.name),
+            escape(t.description),
+            items.join("; ")
+        );
+    }
+    h.push_str("</ul>\n<h2>Sign conventions</h2>\n<ul>\n");
     for s in SIGN_CONVENTIONS {
         let _ = writeln!(h, "<li>{}</li>", escape(s));
     }
-    h.push_str("</ul>\n<h2>Inputs within a communication step</h2>\n");
+    h.push_str("</ul>\n<h2>The input convention, in short</h2>\n");
     let _ = writeln!(h, "<p>{}</p>", escape(INPUT_CONVENTION));
     h.push_str("<h2>Log categories</h2>\n<ul>\n");
     for c in LogCategory::ALL {
