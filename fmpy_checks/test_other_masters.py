@@ -1,9 +1,10 @@
 """The FMU under two more FMI 2.0 masters, both from PyPI: libcosim (`libcosimpy`, the Open
 Simulation Platform's co-simulation library, which loads FMUs through FMI Library) and FMI++
 (`fmipp`). Each drives the default scene with x_in = 20 mm·sin(2π·1 Hz·t), 1 ms communication steps
-for 2 s, as fmpy's simulate_fmu does (the sine's value at each communication point, set before the
-step, with `input_interpolation = extrapolate` as the fmpy run); every Real output must agree with
-fmpy's within 1e-3 of its scale, max(1, max |fmpy|) in SI units.
+for 2 s (the sine's value at each communication point, set before the step, with the FMU's
+default `input_interpolation = hold`, which neither master is asked to change: libcosim 0.0.6 lists
+no Enumeration variable), as fmpy's FMU2Slave does the same; every Real output must agree
+with fmpy's within 1e-3 of its scale, max(1, max |fmpy|) in SI units.
 
 They need not agree bit for bit: each master computes the communication points its own way
 (libcosim counts time in nanoseconds), and the last bits of the step sizes differ.
@@ -21,7 +22,32 @@ N_STEPS = int(round(DEFAULT_DURATION / DEFAULT_STEP))
 
 
 def x_in(k):
+    """The README's sine, 20 mm at 1 Hz, at the communication point k."""
     return DEFAULT_AMPLITUDE * math.sin(2.0 * math.pi * DEFAULT_FREQUENCY * k * DEFAULT_STEP)
+
+
+@pytest.fixture(scope="module")
+def fmpy_run(unzipdir, model_description, real_outputs):
+    """fmpy's FMU2Slave with the same inputs: the outputs after each step."""
+    from fmpy.fmi2 import FMU2Slave
+
+    md = model_description
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="fmpy")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0, stopTime=DEFAULT_DURATION)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    rows = []
+    for k in range(N_STEPS):
+        fmu.setReal([vr["x_in"]], [x_in(k)])
+        fmu.doStep(currentCommunicationPoint=k * DEFAULT_STEP, communicationStepSize=DEFAULT_STEP)
+        rows.append(fmu.getReal([v.valueReference for v in real_outputs]))
+    fmu.terminate()
+    fmu.freeInstance()
+    rows = np.asarray(rows)
+    return {v.name: rows[:, j] for j, v in enumerate(real_outputs)}
 
 
 @pytest.fixture(scope="module")
@@ -29,12 +55,12 @@ def real_outputs(model_description):
     return [v for v in model_description.modelVariables if v.causality == "output" and v.type == "Real"]
 
 
-def compare(rows, default_run, real_outputs, master):
+def compare(rows, fmpy_run, real_outputs, master):
     rows = np.asarray(rows)
     assert rows.shape == (N_STEPS, len(real_outputs))
     worst = (0.0, "")
     for j, v in enumerate(real_outputs):
-        ref = default_run[v.name][1:]
+        ref = fmpy_run[v.name]
         assert ref.size == N_STEPS
         scale = max(1.0, float(np.abs(ref).max()))
         dev = float(np.abs(rows[:, j] - ref).max()) / scale
@@ -43,7 +69,7 @@ def compare(rows, default_run, real_outputs, master):
     print(f"{master}: largest deviation from fmpy {worst[0]:.2e} of the scale ({worst[1]})")
 
 
-def test_libcosim_agrees_with_fmpy(fmu_path, default_run, real_outputs):
+def test_libcosim_agrees_with_fmpy(fmu_path, fmpy_run, real_outputs):
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimManipulator import CosimManipulator
     from libcosimpy.CosimObserver import CosimObserver
@@ -58,27 +84,25 @@ def test_libcosim_agrees_with_fmpy(fmu_path, default_run, real_outputs):
     observer = CosimObserver.create_last_value()
     execution.add_observer(observer=observer)
     vr_x_in = 1  # x_in (src/fmi/variables.rs)
-    execution.integer_initial_value(slave, 134, 2)  # input_interpolation = extrapolate
     vrs = [v.valueReference for v in real_outputs]
     rows = []
     for k in range(N_STEPS):
         inputs.slave_real_values(slave, [vr_x_in], [x_in(k)])
         assert execution.step(), f"libcosim step {k} failed"
         rows.append(observer.last_real_values(slave, vrs))
-    compare(rows, default_run, real_outputs, "libcosim")
+    compare(rows, fmpy_run, real_outputs, "libcosim")
 
 
-def test_fmipp_agrees_with_fmpy(fmu_path, default_run, real_outputs, tmp_path):
+def test_fmipp_agrees_with_fmpy(fmu_path, fmpy_run, real_outputs, tmp_path):
     import fmipp
 
     uri = fmipp.extractFMU(str(fmu_path), str(tmp_path))
     fmu = fmipp.FMUCoSimulationV2(uri, "InstrumentInTube", False, 1e-9)
     assert fmu.instantiate("fmipp", 0.0, False, False) == fmipp.statusOK
-    assert fmu.setIntegerValue("input_interpolation", 2) == fmipp.statusOK  # extrapolate
     assert fmu.initialize(0.0, True, DEFAULT_DURATION) == fmipp.statusOK
     rows = []
     for k in range(N_STEPS):
         fmu.setRealValue("x_in", x_in(k))
         assert fmu.doStep(k * DEFAULT_STEP, DEFAULT_STEP, True) == fmipp.statusOK, f"FMI++ step {k}"
         rows.append([fmu.getRealValue(v.name) for v in real_outputs])
-    compare(rows, default_run, real_outputs, "FMI++")
+    compare(rows, fmpy_run, real_outputs, "FMI++")

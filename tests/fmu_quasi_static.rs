@@ -1,11 +1,12 @@
 //! The quasi-static mode through the FMU's parameters: the default scene rotated by
 //! θ_in = (π/2)·sin(2π·2 Hz·t) at 1 ms communication steps (with input derivatives), once with
-//! `quasi_static = off` (dynamic, TR-BDF2) and once with `quasi_static = on`, and once with `auto`
-//! and a declared `input_bandwidth` of 2 Hz. The dynamic run is slow (slowly sliding, rotating
-//! contacts: about 0.002× real time on this machine), so the comparison covers the first
-//! `DURATION` of the rotation (50 ms, a tenth of its period: the rise to 59 % of the amplitude, about a minute of CPU for the dynamic run; over 0.1 s the figures were 0.056 % RMS on theta_out, 0.35 % on M_in, 1790×);
-//! the longer form is the `#[ignore]`d test below. CPU time of the process
-//! (`CLOCK_PROCESS_CPUTIME_ID`), so that a loaded machine does not change the ratio.
+//! `quasi_static = off` (dynamic, TR-BDF2) and once with `quasi_static = on`, and with `auto` and
+//! a declared `input_bandwidth`. The dynamic run is slow (slowly sliding, rotating contacts: about
+//! 0.001× real time on this machine, 135 s of CPU for 0.1 s), so the comparison covers the first
+//! `DURATION` of the rotation: 50 ms, a tenth of its period (the rise to 59 % of the amplitude),
+//! about a minute of CPU. Over 0.1 s the figures were 0.056 % RMS on theta_out, 0.35 % on M_in,
+//! 1790× less CPU; the whole period is the `#[ignore]`d test below. CPU time of the process
+//! (`CLOCK_PROCESS_CPUTIME_ID`), so that the load of the machine does not change the ratio.
 
 use instrument_in_tube::fmi::instance::{Instance, ModelState};
 use instrument_in_tube::fmi::variables as vars;
