@@ -4,7 +4,9 @@
 //! a declared `input_bandwidth`. The dynamic run is slow (slowly sliding, rotating contacts: about
 //! 0.001× real time on this machine, 135 s of CPU for 0.1 s), so the comparison covers the first
 //! `DURATION` of the rotation: 50 ms, a tenth of its period (the rise to 59 % of the amplitude),
-//! about a minute of CPU. Over 0.1 s the figures were 0.056 % RMS on theta_out, 0.35 % on M_in,
+//! about a minute of CPU (measured: theta_out 0.14 % RMS, M_in 0.84 % RMS, 1810×; the start
+//! from rest, where the input already turns at (π/2)·2π·2 Hz, is the largest part of the
+//! difference). Over 0.1 s the figures were 0.056 % RMS on theta_out, 0.35 % on M_in,
 //! 1790× less CPU; the whole period is the `#[ignore]`d test below. CPU time of the process
 //! (`CLOCK_PROCESS_CPUTIME_ID`), so that the load of the machine does not change the ratio.
 

@@ -2,6 +2,9 @@
 //! FMI 2.0 functions in-process, as a co-simulation master would (instantiate, set parameters and
 //! the `scene_file` string, initialise, then per communication point: set x_in, θ_in (and their
 //! derivatives), fmi2DoStep, get every output). It classifies the run and returns a [`RunResult`].
+//! A schedule without derivatives samples smooth profiles, so its master sets
+//! `input_interpolation = extrapolate` (the FMU's default `hold` would make each sampled value a
+//! held step; tests/input_convention.rs covers that convention).
 //!
 //! What counts as a failure (the property under test: no panic, no NaN ever reaches an output):
 //! a panic (fmi2Fatal with "panic" in the log, or a panic of the master itself), any other
@@ -260,6 +263,16 @@ impl Master {
     pub fn set_real(&self, vr: u32, v: f64) -> fmi2Status {
         unsafe { fmi2SetReal(self.c, &vr, 1, &v) }
     }
+    pub fn set_integer(&self, vr: u32, v: i32) -> fmi2Status {
+        unsafe { fmi2SetInteger(self.c, &vr, 1, &v) }
+    }
+    /// `input_interpolation = extrapolate`: the master samples a smooth profile without derivatives.
+    pub fn extrapolate_inputs(&self) -> fmi2Status {
+        self.set_integer(
+            vars::VR_INPUT_INTERPOLATION,
+            vars::INTERPOLATION_EXTRAPOLATE,
+        )
+    }
     pub fn set_string(&self, vr: u32, s: &str) -> fmi2Status {
         let s = CString::new(s).unwrap();
         let p = s.as_ptr();
@@ -418,6 +431,14 @@ pub fn run_case(case: &Case, scene_path: &Path) -> RunResult {
         (
             "fmi2SetString(scene_file)",
             m.set_string(vars::VR_SCENE_FILE, scene_path.to_str().unwrap()),
+        ),
+        (
+            "fmi2SetInteger(input_interpolation)",
+            if sched.derivatives {
+                ok
+            } else {
+                m.extrapolate_inputs()
+            },
         ),
     ];
     for (what, s) in init_calls {
@@ -630,6 +651,13 @@ fn energy_run(
     inst.model_state = ModelState::InitializationMode;
     inst.set_string(vars::VR_SCENE_FILE, scene_path.to_str().unwrap())
         .unwrap();
+    if !sched.derivatives {
+        inst.set_integer(
+            vars::VR_INPUT_INTERPOLATION,
+            vars::INTERPOLATION_EXTRAPOLATE,
+        )
+        .unwrap();
+    }
     for &(vr, v) in &case.params {
         inst.set_real(vr, v).unwrap();
     }
@@ -720,8 +748,8 @@ fn energy_run(
 /// an accumulating input or time error would show here.
 pub const PERIODIC_TOLERANCE: f64 = 1e-3;
 
-/// The long run of the default scene: x_in = 20 mm·sin(2π·1 Hz·t), 1 ms communication steps, the
-/// default parameters (the product's default experiment, run for `duration` s). Every output of
+/// The long run of the default scene: x_in = 20 mm·sin(2π·1 Hz·t), 1 ms communication steps
+/// (sampled, extrapolated: `input_interpolation = extrapolate`), the other parameters at their defaults (the product's default experiment, run for `duration` s). Every output of
 /// every step must be finite and the last cycle must repeat the second one (F_in, x_out within
 /// [`PERIODIC_TOLERANCE`] of their range, the friction energy dissipated per cycle likewise).
 pub fn run_default(duration: f64) -> RunResult {
@@ -742,7 +770,7 @@ pub fn run_default(duration: f64) -> RunResult {
         }
     };
     let ok = fmi2Status_fmi2OK;
-    if m.setup(None) != ok || m.enter_init() != ok {
+    if m.setup(None) != ok || m.enter_init() != ok || m.extrapolate_inputs() != ok {
         r.fail(format!("initialisation calls failed: {:?}", take_log()));
         return r;
     }
