@@ -364,7 +364,7 @@
       <Enumeration declaredType="InputInterpolation" start="1"/>
     </ScalarVariable>
     <!-- index 66 -->
-    <ScalarVariable name="input_smoothing" valueReference="135" description="Time constant of the critically damped blend that joins the proximal path to a new input value (&gt; 0): no force spike from a jump or a tiny step; a jump is followed with a delay of 2 input_smoothing" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="input_smoothing" valueReference="135" description="Shortest time constant of the critically damped blend that joins the proximal path to a new input value (&gt; 0; the blend uses max(input_smoothing, h) for a value set before a step of h): no force spike from a jump or a tiny step" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" start="0.001"/>
     </ScalarVariable>
     <!-- index 67 -->

@@ -179,8 +179,7 @@ fn a_bad_enumeration_value_names_the_items_and_changes_nothing() {
 
 #[test]
 fn an_on_that_cannot_apply_is_an_error_at_initialisation_and_can_be_corrected() {
-    // ch4_rotation's wire is anisotropic? No: its tube is planar. A Bézier tube in 3-D is not:
-    // use the chapter-4 rotation scene with gravity out of its plane, through a scene file.
+    // The chapter-4 rotation scene (a tube in the XY plane) with gravity out of that plane.
     let dir = std::env::temp_dir().join(format!("iit_planar_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let scene = dir.join("tilted.json");
@@ -249,4 +248,39 @@ fn a_discard_is_restarted_by_rollback() {
         fmi2FreeInstance(c);
         fmi2FreeInstance(other);
     }
+}
+
+#[test]
+fn quasi_static_on_with_the_explicit_reference_is_an_error_naming_the_condition() {
+    let dir = std::env::temp_dir().join(format!("iit_qs_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("explicit.json");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenes/free_wire_gravity.json"
+    ))
+    .unwrap();
+    let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    json["solver"]["method"] = serde_json::json!("explicit");
+    std::fs::write(&scene, json.to_string()).unwrap();
+    let c = instantiate_logging("qs_on", GUID, true);
+    enter(c, Some(scene.to_str().unwrap()));
+    assert_eq!(
+        set_int(c, vars::VR_QUASI_STATIC, vars::FIDELITY_ON),
+        fmi2Status_fmi2OK
+    );
+    assert_eq!(
+        unsafe { fmi2ExitInitializationMode(c) },
+        fmi2Status_fmi2Error
+    );
+    assert!(
+        logged(
+            "qs_on",
+            "fidelity.quasi_static \"on\" needs solver.method \"implicit\""
+        ),
+        "{:?}",
+        messages("qs_on")
+    );
+    unsafe { fmi2FreeInstance(c) };
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -359,7 +359,7 @@ impl Instance {
         self.time = start;
         self.set_outputs(outputs);
         for ch in &mut self.inputs {
-            ch.start();
+            ch.start(start);
         }
         self.sim = Some(sim);
         self.last_successful_time = start;
@@ -486,8 +486,8 @@ impl Instance {
         let (t0, t1) = (self.time, self.time + h);
         let [x, theta] = &self.inputs;
         let motion = StepMotion {
-            translation: x.segment(t0, mode, tau),
-            rotation: theta.segment(t0, mode, tau),
+            translation: x.segment(t0, h, mode, tau),
+            rotation: theta.segment(t0, h, mode, tau),
         };
         // The engine runs on its own clock from 0; the FMU's start time is an offset.
         let offset = self.setup.start_time;

@@ -113,11 +113,12 @@ the input at t. Over the step it is held (input_interpolation = hold, the defaul
 hold) or, with input_interpolation = extrapolate, extrapolated with the slope and curvature of the \
 last set values; in both modes the input derivatives of fmi2SetRealInputDerivatives (orders 1 and \
 2), when the master sets them for the step, are followed: the input is then x + dx s + ddx s^2/2. \
-The proximal end follows the input, and where the input jumps (a new held value, the start: the \
-wire starts at rest at the initial placement) the difference is blended out by a critically damped \
-second-order decay with the time constant input_smoothing (default 1 ms): positions and \
-velocities never jump, no step however short forces a large acceleration, and a jump is followed \
-with a delay of about 2 input_smoothing. The blend carries over communication points, so with \
+The proximal end follows the input. Where the input jumps, the difference is blended out by a \
+critically damped second-order decay: in the first 10 ms (the wire starts at rest at the initial \
+placement) with a time constant of 2.5 ms, later (a new held value) with max(input_smoothing, h), \
+input_smoothing = 1 ms by default and h the step that brings the jump: positions and velocities \
+never jump, no step however short forces a large acceleration, and a jump is followed with a \
+delay of about twice the time constant. The blends carry over communication points, so with \
 constant inputs (or inputs whose derivatives are set) the outputs do not depend on the \
 communication step.";
 
@@ -411,10 +412,11 @@ print(np.log(r[\"F_in\"][k] / r[\"F_out\"][k]))     # 0.302, about +mu pi/2 (cap
          <code>input_interpolation</code> = hold (1, the default) it is held over the step; with \
          extrapolate (2) it is continued with the slope and curvature of the last set values. In \
          both, input derivatives set with fmi2SetRealInputDerivatives (orders 1 and 2) are \
-         followed: the input is x + dx&#183;s + ddx&#183;s&#178;/2. Where the input jumps (a new held \
-         value, the start) the proximal end joins it by a critically damped blend with the time \
-         constant <code>input_smoothing</code> (1 ms): no jump of position or velocity, no force \
-         spike from a short step, a delay of about 2 input_smoothing after a jump. The blend \
+         followed: the input is x + dx&#183;s + ddx&#183;s&#178;/2. Where the input jumps the proximal end \
+         joins it by a critically damped blend: over the first 10 ms with a time constant of \
+         2.5 ms (the wire starts at rest), later with max(<code>input_smoothing</code>, h), 1 ms by \
+         default, h the step that brings the jump: no jump of position or velocity, no force spike \
+         from a short step, a delay of about twice the time constant after a jump. The blend \
          carries over communication points, so with constant inputs (or inputs with derivatives) \
          the outputs do not depend on the communication step. A smooth signal sampled without \
          derivatives is best given with extrapolate; held, it is a staircase the wire follows in \

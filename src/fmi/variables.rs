@@ -135,7 +135,7 @@ pub enum Param {
     JacobianReuse,
     /// What an input means within a step (Enumeration [`INPUT_INTERPOLATION`]).
     InputInterpolation,
-    /// Time constant of the blend that joins the path to a new input value \[s\].
+    /// Shortest time constant of the blend that joins the path to a new input value \[s\].
     InputSmoothing,
     /// Declared input bandwidth \[Hz\] (the quasi-static `auto` criterion).
     InputBandwidth,
@@ -353,7 +353,7 @@ pub const VARIABLES: &[Variable] = &[
     enumeration("broad_phase", VR_BROAD_PHASE, Param::BroadPhase, &FIDELITY, FIDELITY_AUTO, "Contact broad phase (exact). auto = on"),
     enumeration("jacobian_reuse", VR_JACOBIAN_REUSE, Param::JacobianReuse, &FIDELITY, FIDELITY_AUTO, "Newton iteration matrix kept across steps while Newton converges (error-controlled). auto = on"),
     enumeration("input_interpolation", VR_INPUT_INTERPOLATION, Param::InputInterpolation, &INPUT_INTERPOLATION, INTERPOLATION_HOLD, "What x_in, theta_in set before fmi2DoStep(t, h) mean over the step: hold (a held value stays held; the input derivatives, when set, are followed) or extrapolate (without derivatives, slope and curvature of the last set values)"),
-    real("input_smoothing", VR_INPUT_SMOOTHING, Role::Param(Param::InputSmoothing), "s", 1.0e-3, "Time constant of the critically damped blend that joins the proximal path to a new input value (> 0): no force spike from a jump or a tiny step; a jump is followed with a delay of 2 input_smoothing"),
+    real("input_smoothing", VR_INPUT_SMOOTHING, Role::Param(Param::InputSmoothing), "s", 1.0e-3, "Shortest time constant of the critically damped blend that joins the proximal path to a new input value (> 0; the blend uses max(input_smoothing, h) for a value set before a step of h): no force spike from a jump or a tiny step"),
     real("input_bandwidth", VR_INPUT_BANDWIDTH, Role::Param(Param::InputBandwidth), "Hz", 0.0, "Highest frequency the master's inputs will contain (0: not declared, quasi_static auto means dynamic)"),
     real("input_speed", VR_INPUT_SPEED, Role::Param(Param::InputSpeed), "m/s", 0.0, "Peak translation speed the master's x_in will have (for the quasi-static auto criterion's inertia test)"),
 ];
