@@ -2,13 +2,11 @@
 //! θ_in = (π/2)·sin(2π·2 Hz·t) at 1 ms communication steps (with input derivatives), once with
 //! `quasi_static = off` (dynamic, TR-BDF2) and once with `quasi_static = on`, and with `auto` and
 //! a declared `input_bandwidth`. The dynamic run is slow (slowly sliding, rotating contacts: about
-//! 0.001× real time on this machine, 135 s of CPU for 0.1 s), so the comparison covers the first
-//! `DURATION` of the rotation: 50 ms, a tenth of its period (the rise to 59 % of the amplitude),
-//! about a minute of CPU (measured: theta_out 0.14 % RMS, M_in 0.84 % RMS, 1810×; the start
-//! from rest, where the input already turns at (π/2)·2π·2 Hz, is the largest part of the
-//! difference). Over 0.1 s the figures were 0.056 % RMS on theta_out, 0.35 % on M_in,
-//! 1790× less CPU; the whole period is the `#[ignore]`d test below. CPU time of the process
-//! (`CLOCK_PROCESS_CPUTIME_ID`), so that the load of the machine does not change the ratio.
+//! 0.001× real time on this machine), so the comparison covers the first `DURATION` of the
+//! rotation: 50 ms, a tenth of its period (the rise to 59 % of the amplitude), about 40 s of CPU
+//! (measured: theta_out 0.056 % RMS, M_in 0.35 % RMS, 1270× less CPU). The whole period is the
+//! `#[ignore]`d test below. CPU time of the process (`CLOCK_PROCESS_CPUTIME_ID`), so that the
+//! load of the machine does not change the ratio.
 
 use instrument_in_tube::fmi::instance::{Instance, ModelState};
 use instrument_in_tube::fmi::variables as vars;
