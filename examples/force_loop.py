@@ -6,7 +6,7 @@ regularised friction (μF_n·tanh(c_v·v)) and the wall's elastic grip make F_in
 proximal speed v = ẋ_in like a damper in parallel with a spring, F_in ≈ F_0 − G·v − K·x_in. The
 example identifies G [N·s/m] and K [N/m] from a 50 ms ramp of ±0.05 mm/s from rest (on the
 default scene about 250 N·s/m and 1e4 N/m; the slope ΔF_in/Δv grows from 300 N·s/m after 5 ms to
-about 1400 after 0.2 s and towards μ·c_v·ΣF_n ≈ 2000–2400 N·s/m in steady creep). The controller
+about 1400 after 0.2 s, towards μ·c_v·ΣF_n ≈ 2000 N·s/m in steady creep). The controller
 sets v_k = v_{k−1} − Kp·(e_k − e_{k−1}) − Ki·h·e_k with e = F_ref − F_in (pulling raises the
 tension) and passes v as the input derivative of x_in (fmi2SetRealInputDerivatives), so the
 proximal end moves as a ramp within each step. With the identified model the error's

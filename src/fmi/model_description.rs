@@ -377,8 +377,8 @@ print(np.log(r[\"F_in\"][k] / r[\"F_out\"][k]))     # 0.302, about +mu pi/2 (cap
         "Control use",
         "<p>Near rest, F_in responds to the proximal motion like a damper in parallel with a \
          spring: F_in &#8776; F_0 &#8722; G&#183;dx_in/dt &#8722; K&#183;x_in (tension positive). On the \
-         default scene G is about 300 N&#183;s/m over the first milliseconds and 2000&#8211;2400 \
-         N&#183;s/m in steady creep (the regularised friction), K about 1e4 N/m over 50 ms (the \
+         default scene G is about 300 N&#183;s/m over the first milliseconds, 1400 N&#183;s/m after \
+         0.2 s, approaching about 2000 N&#183;s/m in steady creep (the regularised friction), K about 1e4 N/m over 50 ms (the \
          wall's grip). Command a speed (a velocity-form PI, x_in the integral of the speed) and pass \
          it as the input derivative of x_in; a position-form PI differentiates its own output \
          through the damper (a loop gain of G&#183;Kp/h per step) and diverges unless Kp is far below \
