@@ -1,10 +1,12 @@
 //! The quasi-static mode through the FMU's parameters: the default scene rotated by
-//! θ_in = (π/2)·sin(2π·2 Hz·t) at 1 ms communication steps (with input derivatives), once with
+//! θ_in = (π/2)·sin(2π·2 Hz·t) at 10 ms communication steps (with input derivatives, so that both
+//! runs follow the same path whatever the step), once with
 //! `quasi_static = off` (dynamic, TR-BDF2) and once with `quasi_static = on`, and with `auto` and
 //! a declared `input_bandwidth`. The dynamic run is slow (slowly sliding, rotating contacts: about
 //! 0.001× real time on this machine), so the comparison covers the first `DURATION` of the
-//! rotation: 50 ms, a tenth of its period (the rise to 59 % of the amplitude), about 40 s of CPU
-//! (measured: theta_out 0.056 % RMS, M_in 0.35 % RMS, 1270× less CPU). The whole period is the
+//! rotation: 50 ms, a tenth of its period (the rise to 59 % of the amplitude), about 50 s of CPU
+//! (measured: theta_out 0.039 % RMS, M_in 0.24 % RMS, 4930× less CPU; at 1 ms steps the
+//! quasi-static run costs three times as much). The whole period is the
 //! `#[ignore]`d test below. CPU time of the process (`CLOCK_PROCESS_CPUTIME_ID`), so that the
 //! load of the machine does not change the ratio.
 
@@ -14,7 +16,7 @@ use std::f64::consts::PI;
 
 const AMPLITUDE: f64 = PI / 2.0;
 const FREQUENCY: f64 = 2.0;
-const STEP: f64 = 1e-3;
+const STEP: f64 = 1e-2;
 const DURATION: f64 = 0.05;
 
 fn cpu_seconds() -> f64 {
@@ -89,7 +91,7 @@ fn compare(duration: f64) {
     let (m_max, m_rms) = deviation(&qs.m_in, &dynamic.m_in);
     let speedup = dynamic.cpu / qs.cpu;
     eprintln!(
-        "rotation (π/2) sin(2π·2 Hz·t), default scene, {duration} s at 1 ms steps: theta_out \
+        "rotation (π/2) sin(2π·2 Hz·t), default scene, {duration} s at {STEP} s steps: theta_out \
          max {:.3} % / RMS {:.3} %, M_in max {:.3} % / RMS {:.3} % of the dynamic run; CPU \
          dynamic {:.2} s, quasi-static {:.4} s: {speedup:.0}x",
         100.0 * theta_max,
