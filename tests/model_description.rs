@@ -140,6 +140,7 @@ fn xml_variables_agree_with_the_table() {
             VarType::Real => "Real",
             VarType::Integer => "Integer",
             VarType::String => "String",
+            VarType::Enumeration(_) => "Enumeration",
         };
         assert_eq!(ty.tag_name().name(), want_type, "{name}: type");
         let unit = ty.attribute("unit").unwrap_or("");
@@ -154,6 +155,12 @@ fn xml_variables_agree_with_the_table() {
                 assert_eq!(s, v.start, "{name}: start");
             }
             (_, VarType::String) => assert_eq!(ty.attribute("start"), Some(""), "{name}"),
+            (_, VarType::Enumeration(t)) => {
+                assert_eq!(ty.attribute("declaredType"), Some(t.name), "{name}");
+                let s: i32 = ty.attribute("start").expect("start").parse().unwrap();
+                assert_eq!(s as f64, v.start, "{name}: start");
+                assert!(t.item(s).is_some(), "{name}: start {s} is not an item");
+            }
             (_, VarType::Integer) => {
                 let s: i64 = ty.attribute("start").expect("start").parse().unwrap();
                 assert_eq!(s as f64, v.start, "{name}: start");
@@ -205,7 +212,28 @@ fn xml_variables_agree_with_the_table() {
 
 #[test]
 fn documentation_lists_every_variable() {
-    let html = model_description::render_documentation();
+    let scenes = vec![(
+        "ch4_rotation.json".to_string(),
+        "Fine manipulation in rotation".to_string(),
+    )];
+    let html = model_description::render_documentation(&scenes);
+    for section in [
+        "What it is",
+        "First run (fmpy)",
+        "Control use",
+        "Model reductions",
+        "Inputs within a communication step",
+        "Errors",
+        "Packed scenes",
+        "<code>ch4_rotation.json</code>",
+        "Enumeration Fidelity",
+    ] {
+        assert!(html.contains(section), "{section}");
+    }
+    // The page speaks of the FMU, not of paths outside it or the project's history.
+    for word in ["/work/", "session", "issue "] {
+        assert!(!html.contains(word), "{word}");
+    }
     for v in VARIABLES {
         assert!(
             html.contains(&format!("<code>{}</code>", v.name)),
