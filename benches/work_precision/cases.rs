@@ -69,8 +69,8 @@ fn as_shipped(_: &mut Scene) {}
 
 /// As shipped, with the line-search stage solver (lagged friction, exact line search on the
 /// stage's incremental potential; docs/engine.md).
-fn trust_region(s: &mut Scene) {
-    s.solver.stage_solver = StageSolverSpec::TrustRegion;
+fn line_search(s: &mut Scene) {
+    s.solver.stage_solver = StageSolverSpec::LineSearch;
 }
 
 /// The full model: dynamic (no quasi-static mode) and 3-D (no planar model).
@@ -178,9 +178,9 @@ pub fn cases() -> Vec<Case> {
                     reference: full_model,
                 },
                 Variant {
-                    key: "trust_region",
-                    note: "as shipped with solver.stage_solver = trust_region; its reference uses it too",
-                    apply: trust_region,
+                    key: "line_search",
+                    note: "as shipped with solver.stage_solver = line_search; its reference uses it too",
+                    apply: line_search,
                     implicit_tols: IMPLICIT_TOLS_SHORT,
                     explicit_tols: &[],
                     explicit_note: "explicit: not applicable (an axially rigid wire needs the implicit method)",
@@ -219,9 +219,9 @@ pub fn cases() -> Vec<Case> {
                 reference: full_model,
             },
             Variant {
-                key: "trust_region",
-                note: "as shipped with solver.stage_solver = trust_region; its reference uses it too",
-                apply: trust_region,
+                key: "line_search",
+                note: "as shipped with solver.stage_solver = line_search; its reference uses it too",
+                apply: line_search,
                 implicit_tols: IMPLICIT_TOLS_SHORT,
                 explicit_tols: &[],
                 explicit_note: "explicit: as the shipped variant's",

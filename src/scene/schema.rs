@@ -301,11 +301,11 @@ pub struct SolverSpec {
 #[serde(rename_all = "snake_case")]
 pub enum StageSolverSpec {
     /// Newton on the friction law as it is, with a trust region on the sliding velocity and
-    /// backtracking.
+    /// backtracking (the default).
+    #[default]
     TrustRegion,
     /// Newton with an exact line search on the stage's incremental potential, the friction's
-    /// normal force lagged and updated by outer iterations (the default).
-    #[default]
+    /// normal force lagged and updated by outer iterations.
     LineSearch,
 }
 
@@ -335,7 +335,7 @@ impl Default for SolverSpec {
             max_newton_iterations: 8,
             max_steps: 10_000_000,
             initial_state: InitialStateSpec::StaticEquilibrium,
-            stage_solver: StageSolverSpec::LineSearch,
+            stage_solver: StageSolverSpec::TrustRegion,
         }
     }
 }
