@@ -3,7 +3,9 @@
 # Debian packages (as root, when missing: a C toolchain, python3-venv, and libclang-dev for the
 # FMI headers' bindings), and a Python venv in .venv with the pinned packages of
 # scripts/requirements.txt (fmpy, numpy, matplotlib, pytest; cargo-zigbuild and ziglang for the
-# portable FMU binary; libcosimpy, a second FMI master), then FMI++ (a third master, built from its
+# portable FMU binary; libcosimpy, a second FMI master; dask, distributed and pyarrow for the
+# parameter studies), the studies package itself (instrument_in_tube_studies/, `pip install -e .`
+# with the repository's pyproject.toml, which describes that Python package only), then FMI++ (a third master, built from its
 # PyPI sdist by scripts/install_fmipp.sh; swig and Boost are the Debian packages it needs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -32,4 +34,5 @@ if [ ! -x .venv/bin/python ]; then
   python3 -m venv .venv
 fi
 .venv/bin/python -m pip install -q --disable-pip-version-check -r scripts/requirements.txt
+.venv/bin/python -m pip install -q --disable-pip-version-check --no-deps -e .
 bash scripts/install_fmipp.sh

@@ -1,0 +1,278 @@
+"""One case of a study: the input profile, the FMU run through fmpy, and the derived metrics.
+
+`run_case` is what a Dask worker executes. It never raises for a failing FMU call: the case comes
+back with status "failed" and the FMU's message (fmpy's exception and the FMU's log lines of
+status Error, Fatal or Discard), so that one bad case does not stop the study.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+import time
+import traceback
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+_UNZIPPED: dict[tuple[str, float], str] = {}
+
+
+def unzipped(fmu: str) -> str:
+    """The FMU extracted once per worker process (keyed by path and modification time)."""
+    from fmpy import extract
+
+    key = (str(fmu), os.path.getmtime(fmu))
+    if key not in _UNZIPPED:
+        _UNZIPPED[key] = extract(str(fmu), unzipdir=tempfile.mkdtemp(prefix="iit_fmu_"))
+    return _UNZIPPED[key]
+
+
+# --- the input profiles of the thesis ---------------------------------------------------------
+
+
+def triangle(t: np.ndarray, speed: float, half_period: float, first: str):
+    """Constant speed with a reversal every half_period: position and velocity."""
+    s = 1.0 if first == "push" else -1.0
+    k = np.floor(t / half_period)
+    tau = t - k * half_period
+    up = (k.astype(int) % 2) == 0
+    x = s * speed * np.where(up, tau, half_period - tau)
+    v = s * speed * np.where(up, 1.0, -1.0)
+    return x, v
+
+
+def omega_of(inp: dict, wire_diameter: float) -> float:
+    if "omega" in inp:
+        return float(inp["omega"])
+    return float(inp["vc_over_va"]) * inp["speed"] / (0.5 * wire_diameter)
+
+
+def profile(inp: dict, t: np.ndarray, wire_diameter: float):
+    """(x_in, theta_in, v_in, omega_in) at the times t."""
+    zero = np.zeros_like(t)
+    shape = inp["shape"]
+    if shape == "sine":
+        w = 2.0 * math.pi * inp["frequency"]
+        p, v = inp["amplitude"] * np.sin(w * t), inp["amplitude"] * w * np.cos(w * t)
+        return (p, zero, v, zero) if inp["axis"] == "translation" else (zero, p, zero, v)
+    if shape == "constant_speed":
+        p, v = triangle(t, inp["speed"], inp["half_period"], inp["first"])
+        return (p, zero, v, zero) if inp["axis"] == "translation" else (zero, p, zero, v)
+    x, v = triangle(t, inp["speed"], inp["half_period"], inp["first"])
+    om = omega_of(inp, wire_diameter)
+    r = inp["ramp"]
+    if r > 0:
+        th = np.where(t < r, om * (0.5 * t - r / (2 * math.pi) * np.sin(math.pi * t / r)), om * (t - 0.5 * r))
+        w = np.where(t < r, om * 0.5 * (1 - np.cos(math.pi * t / r)), om)
+    else:
+        th, w = om * t, np.full_like(t, om)
+    return x, th, v, w
+
+
+def steady_mask(inp: dict, t: np.ndarray, t_min: float) -> np.ndarray:
+    """Steady sliding: after t_min, and |v| above half its peak (sine) or past the first quarter
+    of each stroke (constant speed, after the reversal's transient)."""
+    m = t > t_min
+    if inp["shape"] == "sine":
+        w = 2.0 * math.pi * inp["frequency"]
+        return m & (np.abs(np.cos(w * t)) > 0.5)
+    tau = np.mod(t, inp["half_period"])
+    return m & (tau > 0.25 * inp["half_period"])
+
+
+def strokes(v: np.ndarray, mask: np.ndarray):
+    """Runs of constant direction of v inside mask: a list of (index array, sign)."""
+    out, cur, sgn = [], [], 0
+    for i in range(v.size):
+        s = int(np.sign(v[i])) if mask[i] else 0
+        if s != sgn or s == 0:
+            if cur and sgn != 0:
+                out.append((np.array(cur), sgn))
+            cur, sgn = ([i], s) if s != 0 else ([], 0)
+        else:
+            cur.append(i)
+    if cur and sgn != 0:
+        out.append((np.array(cur), sgn))
+    return out
+
+
+# --- metrics -----------------------------------------------------------------------------------
+
+
+def capstan_deviation(F_in, F_out, v_in, mask, mu, wrap) -> dict[str, float]:
+    """Deviation from the capstan equation per stroke, in the thesis' format (Table 4.2):
+    d = (mu*theta - s*ln(F_in/F_out)) / (mu*theta) * 100 %, s = +1 retracting (v_in < 0), -1
+    pushing; the mean of d over each stroke's steady part, then the mean over the strokes of each
+    direction."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ln = np.log(F_in / F_out)
+    mt = mu * wrap
+    res = {"retract": [], "push": []}
+    for idx, sgn in strokes(v_in, mask & np.isfinite(ln)):
+        s = 1.0 if sgn < 0 else -1.0
+        d = (mt - s * ln[idx]) / mt * 100.0
+        res["retract" if sgn < 0 else "push"].append(float(np.mean(d)))
+    return {
+        "capstan_deviation_retract": float(np.mean(res["retract"])) if res["retract"] else math.nan,
+        "capstan_deviation_push": float(np.mean(res["push"])) if res["push"] else math.nan,
+        "capstan_strokes": float(len(res["retract"]) + len(res["push"])),
+    }
+
+
+def backlash(x_in, x_out, t, t_min) -> float:
+    """The branch gap of the loop x_out(x_in) at x_in = 0 (the thesis reads the backlash there,
+    Figs. 2.16, 4.8), after t_min; NaN when the input did not move both ways."""
+    m = t > t_min
+    x_in, x_out = x_in[m], x_out[m]
+    dx = np.gradient(x_in) if x_in.size > 1 else x_in
+    vals = []
+    for sel in (dx > 0, dx < 0):
+        xs, ys = x_in[sel], x_out[sel]
+        if xs.size < 2 or not (xs.min() <= 0.0 <= xs.max()):
+            return math.nan
+        o = np.argsort(xs)
+        vals.append(np.interp(0.0, xs[o], ys[o]))
+    return float(abs(vals[0] - vals[1]))
+
+
+def lag_amplitude(theta_in, theta_out, t, t_min) -> float:
+    """Half the peak-to-peak of the rotation lag theta_in - theta_out after t_min [rad]."""
+    lag = (theta_in - theta_out)[t > t_min]
+    return float(0.5 * (lag.max() - lag.min())) if lag.size else math.nan
+
+
+def zeta(F_in, F_out, v_in, mask, mu, wrap, vc_over_va) -> dict[str, float]:
+    """zeta = ln(F_in/F_out) / (mu*theta) of the combined motion (Eq. 5.11 with the thesis'
+    normalisation; + retracting), its mean |zeta| in the steady part of the strokes, and
+    Eq. 5.14's 1/sqrt(1 + (v_c/v_a)^2)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z = np.log(F_in / F_out) / (mu * wrap)
+    m = mask & np.isfinite(z) & (v_in != 0)
+    return {
+        "zeta": float(np.mean(np.abs(z[m]))) if m.any() else math.nan,
+        "zeta_retract": float(np.mean(z[m & (v_in < 0)])) if (m & (v_in < 0)).any() else math.nan,
+        "zeta_push": float(-np.mean(z[m & (v_in > 0)])) if (m & (v_in > 0)).any() else math.nan,
+        "zeta_eq_5_14": 1.0 / math.sqrt(1.0 + vc_over_va ** 2),
+    }
+
+
+# --- one case ----------------------------------------------------------------------------------
+
+
+def _scene_json(unzipdir: str, scene: str) -> dict:
+    name = scene or "default_scene.json"
+    p = Path(name) if Path(name).is_absolute() else Path(unzipdir) / "resources" / name
+    try:
+        return json.loads(p.read_text())
+    except (OSError, ValueError):
+        return {}
+
+
+def effective(name: str, case_params: dict, cfg: dict, scene: dict, defaults: dict) -> float:
+    """A parameter's value in a case: swept, else fixed in the study, else the scene's, else the
+    FMU's start value (the scene's is what the FMU uses when the master does not set it)."""
+    if name in case_params:
+        return case_params[name]
+    if name in cfg["start_values"]:
+        return cfg["start_values"][name]
+    if name == "mu" and "mu" in scene.get("contact", {}):
+        return float(scene["contact"]["mu"])
+    if name == "wire_diameter" and "diameter" in scene.get("wire", {}):
+        return float(scene["wire"]["diameter"])
+    if name == "bend_angle":
+        arcs = [s["angle"] for s in scene.get("tube", {}).get("segments", []) if s.get("type") == "arc"]
+        if arcs:
+            return float(sum(abs(a) for a in arcs))
+    return float(defaults[name])
+
+
+def run_case(fmu: str, cfg: dict, case: dict) -> dict[str, Any]:
+    """Runs one case; returns {"status", "message", "wall_time", metrics..., "series": {...}}."""
+    t0 = time.perf_counter()
+    messages: list[str] = []
+    try:
+        from fmpy import read_model_description, simulate_fmu
+
+        unzipdir = unzipped(fmu)
+        md = read_model_description(unzipdir)
+        defaults = {v.name: float(v.start) for v in md.modelVariables
+                    if v.causality == "parameter" and v.type == "Real"}
+        params = {k: v for k, v in case.items() if not k.startswith("input.")}
+        inp = dict(cfg["input"])
+        for k, v in case.items():
+            if k.startswith("input."):
+                inp[k[6:]] = v
+                if k[6:] in ("omega", "vc_over_va"):
+                    inp.pop("vc_over_va" if k[6:] == "omega" else "omega", None)
+        scene = _scene_json(unzipdir, cfg["scene"])
+        d_w = effective("wire_diameter", params, cfg, scene, defaults)
+
+        step, stop = cfg["step"], cfg["stop_time"]
+        n = int(round(stop / step))
+        # The input is sampled 10 times per communication step (fmpy interpolates linearly).
+        ti = np.linspace(0.0, n * step, 10 * n + 1)
+        x, th, _, _ = profile(inp, ti, d_w)
+        sig = np.zeros(ti.size, dtype=[("time", np.double), ("x_in", np.double), ("theta_in", np.double)])
+        sig["time"], sig["x_in"], sig["theta_in"] = ti, x, th
+
+        needed = set(cfg["keep"])
+        ms = cfg["metrics"]
+        if "capstan_deviation" in ms or "zeta" in ms:
+            needed |= {"F_in", "F_out"}
+        if "backlash" in ms:
+            needed |= {"x_out"}
+        if "lag_amplitude" in ms:
+            needed |= {"theta_out"}
+        if "energy_dissipated" in ms:
+            needed |= {"friction_energy"}
+
+        def logger(component, instance, status, category, message):
+            if status >= 2:  # fmi2Discard, fmi2Error, fmi2Fatal
+                text = message.decode(errors="replace") if isinstance(message, bytes) else str(message)
+                messages.append(text)
+
+        sv = dict(cfg["start_values"])
+        sv.update(params)
+        if cfg["scene"]:
+            sv["scene_file"] = cfg["scene"]
+        r = simulate_fmu(unzipdir, fmi_type="CoSimulation", start_time=0.0, stop_time=n * step,
+                         output_interval=step, input=sig, start_values=sv,
+                         output=sorted(needed) or None, logger=logger)
+        t = r["time"]
+        x_in, th_in, v_in, _ = profile(inp, t, d_w)
+        # The velocity at the middle of the step ending at t: a reversal at a communication point
+        # belongs to the new stroke only from the next sample on.
+        _, _, v_in, _ = profile(inp, np.maximum(t - 0.5 * step, 0.0), d_w)
+        mask = steady_mask(inp, t, cfg["t_min"])
+        out: dict[str, Any] = {}
+        mu = effective("mu", params, cfg, scene, defaults)
+        wrap = cfg["wrap_angle"] or effective("bend_angle", params, cfg, scene, defaults)
+        if "capstan_deviation" in ms:
+            out.update(capstan_deviation(r["F_in"], r["F_out"], v_in, mask, mu, wrap))
+        if "backlash" in ms:
+            out["backlash"] = backlash(x_in, r["x_out"], t, cfg["t_min"])
+        if "lag_amplitude" in ms:
+            out["lag_amplitude"] = lag_amplitude(th_in, r["theta_out"], t, cfg["t_min"])
+        if "zeta" in ms:
+            vc = abs(omega_of(inp, d_w)) * 0.5 * d_w / inp["speed"]
+            out.update(zeta(r["F_in"], r["F_out"], v_in, mask, mu, wrap, vc))
+        if "energy_dissipated" in ms:
+            out["energy_dissipated"] = float(r["friction_energy"][-1] - r["friction_energy"][0])
+        series = {"time": t.tolist(), "x_in": x_in.tolist(), "theta_in": th_in.tolist()}
+        for k in cfg["keep"]:
+            series[k] = np.asarray(r[k], dtype=float).tolist()
+        out.update(status="ok", message="", series=series)
+    except Exception as e:  # noqa: BLE001 - a failing case is a result, not a crash
+        text = f"{type(e).__name__}: {e}"
+        if messages:
+            text += " | FMU: " + " | ".join(messages[-3:])
+        elif not str(e):
+            text += " " + traceback.format_exc(limit=2)
+        out = {"status": "failed", "message": text, "series": None}
+    out["wall_time"] = time.perf_counter() - t0
+    out["pid"] = os.getpid()
+    return out
