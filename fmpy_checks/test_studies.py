@@ -140,7 +140,8 @@ def test_failing_case_is_recorded_and_the_others_finish(fmu_path, tmp_path, clie
 MALFORMED = [
     # (replace this, with this, the message starts with)
     ('[study]', '[study]\ncolour = "red"', "study.colour: unknown field"),
-    ('[simulation]', 'speed = 3\n[simulation]', "speed: unknown field"),
+    ('[study]', 'speed = 3\n[study]', "speed: unknown field (allowed in the top level"),
+    ('[simulation]', 'speed = 3\n[simulation]', "fmu.speed: unknown field"),
     ('stop_time = 0.3', 'stop_time = "0.3"', "simulation.stop_time: expected a number"),
     ('step = 0.01', 'step = -0.01', "simulation.step: must be > 0"),
     ('frequency = 4.0', 'frequency = 4.0\nphase = 1', "input.phase: unknown field"),

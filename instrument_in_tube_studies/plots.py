@@ -37,7 +37,6 @@ def plot_study(study, table, out: Path) -> list[Path]:
             continue
         p = Path(out) / f"{m}.png"
         fig.suptitle(f"{study.name}: {m}", fontsize=10)
-        fig.tight_layout()
         fig.savefig(p, dpi=100)
         plt.close(fig)
         paths.append(p)
@@ -55,13 +54,14 @@ def _plot_metric(plt, study, ok, m):
         return None
     if study.method != "grid" or len(ps) == 1:
         if len(ps) == 1:
-            fig, ax = plt.subplots(figsize=(5, 3.5))
+            fig, ax = plt.subplots(figsize=(5, 3.5), layout="constrained")
             pts = sorted((r[ps[0]], _val(r, m)) for r in ok)
             ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-" if study.method == "grid" else "o")
             ax.set_xlabel(ps[0])
             ax.set_ylabel(m)
             return fig
-        fig, axs = plt.subplots(1, len(ps), figsize=(3.5 * len(ps), 3.2), squeeze=False)
+        fig, axs = plt.subplots(1, len(ps), figsize=(3.5 * len(ps), 3.2), squeeze=False,
+                                layout="constrained")
         for ax, p in zip(axs[0], ps):
             ax.plot([r[p] for r in ok], [_val(r, m) for r in ok], "o", ms=3)
             ax.set_xlabel(p)
@@ -73,7 +73,8 @@ def _plot_metric(plt, study, ok, m):
     facet = ps[2] if len(ps) > 2 else None
     fvals = sorted({c[facet] for c in study.cases}) if facet else [None]
     rest = {p: min(c[p] for c in study.cases) for p in ps[3:]}
-    fig, axs = plt.subplots(1, len(fvals), figsize=(3.6 * len(fvals) + 1.0, 3.4), squeeze=False)
+    fig, axs = plt.subplots(1, len(fvals), figsize=(3.6 * len(fvals) + 1.0, 3.4), squeeze=False,
+                            layout="constrained")
     vals = [_val(r, m) for r in ok]
     finite = [v for v in vals if math.isfinite(v)]
     vmin, vmax = (min(finite), max(finite)) if finite else (0.0, 1.0)
