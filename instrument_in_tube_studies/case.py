@@ -191,8 +191,9 @@ def effective(name: str, case_params: dict, cfg: dict, scene: dict, defaults: di
 
 
 def run_case(fmu: str, cfg: dict, case: dict) -> dict[str, Any]:
-    """Runs one case; returns {"status", "message", "wall_time", metrics..., "series": {...}}."""
-    t0 = time.perf_counter()
+    """Runs one case; returns {"status", "message", "wall_time", "cpu_time", "pid", metrics...,
+    "series": {...}}."""
+    t0, c0 = time.perf_counter(), time.thread_time()
     messages: list[str] = []
     try:
         from fmpy import read_model_description, simulate_fmu
@@ -274,5 +275,6 @@ def run_case(fmu: str, cfg: dict, case: dict) -> dict[str, Any]:
             text += " " + traceback.format_exc(limit=2)
         out = {"status": "failed", "message": text, "series": None}
     out["wall_time"] = time.perf_counter() - t0
+    out["cpu_time"] = time.thread_time() - c0  # CPU of this thread: wall_time / cpu_time > 1 = a shared core
     out["pid"] = os.getpid()
     return out

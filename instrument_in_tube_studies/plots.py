@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-NOT_METRICS = {"case_id", "case_index", "status", "message", "wall_time", "pid", "capstan_strokes"}
+NOT_METRICS = {"case_id", "case_index", "status", "message", "wall_time", "cpu_time", "pid", "capstan_strokes"}
 
 
 def metric_columns(study, table) -> list[str]:

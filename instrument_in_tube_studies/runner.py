@@ -130,7 +130,7 @@ def run_study(study: Study, out: str | Path, scheduler: str | None = None, clien
                     res = f.result()
                 except Exception as e:  # noqa: BLE001 - e.g. the task failed on every worker
                     res = {"status": "failed", "message": f"task lost: {type(e).__name__}: {e}",
-                           "wall_time": float("nan"), "pid": -1}
+                           "wall_time": float("nan"), "cpu_time": float("nan"), "pid": -1}
                 write_case(out, study, i, c, res)
                 done += 1
                 failed += res["status"] != "ok"
@@ -163,9 +163,9 @@ def gather(study: Study, out: Path) -> pa.Table:
     cols: list[str] = list(FIXED_COLUMNS) + list(study.params)
     for r in rows:
         for k in r:
-            if k not in cols and k not in ("status", "message", "wall_time", "pid"):
+            if k not in cols and k not in ("status", "message", "wall_time", "cpu_time", "pid"):
                 cols.append(k)
-    cols += ["status", "message", "wall_time", "pid"]
+    cols += ["status", "message", "wall_time", "cpu_time", "pid"]
     data = {k: [r.get(k) for r in rows] for k in cols}
     schema = []
     for k in cols:

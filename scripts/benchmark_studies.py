@@ -53,6 +53,7 @@ def main() -> int:
     }, ROOT / "studies" / "benchmark.toml")
     fmu = str(study.fmu.resolve())
     cfg = study.case_config()
+    load0 = os.getloadavg()[0]
     print(f"FMU {fmu}; {a.cases} cases of {a.duration} s, step {a.step} s; {os.cpu_count()} cores, "
           f"load average {os.getloadavg()[0]:.2f} at the start", file=sys.stderr)
 
@@ -85,20 +86,26 @@ def main() -> int:
     assert s["failed"] == 0 and len(rows) == a.cases
     in_cases = sum(r["wall_time"] for r in rows)
     seq_cases = sum(r["wall_time"] for r in seq)
+    cpu_par = sum(r["cpu_time"] for r in rows)
+    cpu_seq = sum(r["cpu_time"] for r in seq)
     overhead = (t_run * a.workers - in_cases) / a.cases
     speedup, speedup_total = t_seq / t_run, t_seq / t_total
+    # What each worker got of a core while in its cases (1.0 on an otherwise idle machine).
+    share_par, share_seq = cpu_par / in_cases, cpu_seq / seq_cases
     print(f"\n{a.cases} cases of the default scene ({a.duration} s simulated, {a.step * 1e3:g} ms steps), "
           f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-          f"load average {os.getloadavg()[0]:.2f} at the end\n")
-    print("| run | wall time | time in the cases | per case |")
-    print("|---|---|---|---|")
-    print(f"| sequential, one process | {t_seq:.1f} s | {seq_cases:.1f} s | {t_seq / a.cases * 1e3:.0f} ms |")
+          f"load average {load0:.2f} at the start, {os.getloadavg()[0]:.2f} at the end\n")
+    print("| run | wall time | time in the cases | CPU in the cases | core share | per case |")
+    print("|---|---|---|---|---|---|")
+    print(f"| sequential, one process | {t_seq:.1f} s | {seq_cases:.1f} s | {cpu_seq:.1f} s | {share_seq:.2f} "
+          f"| {t_seq / a.cases * 1e3:.0f} ms |")
     print(f"| study, LocalCluster of {a.workers} workers (cluster running) | {t_run:.1f} s | {in_cases:.1f} s "
-          f"| {t_run / a.cases * 1e3:.0f} ms |")
-    print(f"| the same with the cluster's start-up and shut-down ({t_start:.1f} s to start) | {t_total:.1f} s | | |")
+          f"| {cpu_par:.1f} s | {share_par:.2f} | {t_run / a.cases * 1e3:.0f} ms |")
+    print(f"| the same with the cluster's start-up and shut-down ({t_start:.1f} s to start) | {t_total:.1f} s | | | | |")
     print(f"\nspeed-up {speedup:.2f}x ({speedup_total:.2f}x with start-up and shut-down); "
-          f"overhead per case {overhead * 1e3:.1f} ms "
-          f"(a case's time in a worker: {in_cases / a.cases * 1e3:.0f} ms, sequentially {seq_cases / a.cases * 1e3:.0f} ms)")
+          f"overhead per case {overhead * 1e3:.1f} ms of worker time beyond run_case "
+          f"(a case in a worker: {in_cases / a.cases * 1e3:.0f} ms wall, {cpu_par / a.cases * 1e3:.0f} ms CPU; "
+          f"sequentially {seq_cases / a.cases * 1e3:.0f} ms wall, {cpu_seq / a.cases * 1e3:.0f} ms CPU)")
     ok = speedup >= a.target
     print(f"target speed-up >= {a.target}: {'met' if ok else 'NOT met'}")
     return 0 if ok else 1
