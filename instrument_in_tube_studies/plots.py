@@ -40,7 +40,33 @@ def plot_study(study, table, out: Path) -> list[Path]:
         fig.savefig(p, dpi=100)
         plt.close(fig)
         paths.append(p)
+    if "zeta" in table.column_names and "input.vc_over_va" in study.params:
+        paths.append(_zeta_against_eq_5_14(plt, study, ok, Path(out)))
     return paths
+
+
+def _zeta_against_eq_5_14(plt, study, ok, out: Path) -> Path:
+    """zeta over v_c/v_a, a line per value of the other swept parameter(s), with Eq. 5.14."""
+    x = "input.vc_over_va"
+    others = [p for p in study.params if p != x]
+    fig, ax = plt.subplots(figsize=(5.5, 3.8), layout="constrained")
+    groups: dict[tuple, list] = {}
+    for r in ok:
+        groups.setdefault(tuple(r[p] for p in others), []).append(r)
+    for key, rs in sorted(groups.items()):
+        rs.sort(key=lambda r: r[x])
+        label = ", ".join(f"{p} = {v:.3g}" for p, v in zip(others, key)) or "simulated"
+        ax.plot([r[x] for r in rs], [_val(r, "zeta") for r in rs], "o-", ms=4, label=label)
+    xs = np.linspace(0.0, max(c[x] for c in study.cases), 200)
+    ax.plot(xs, 1.0 / np.sqrt(1.0 + xs**2), "k--", label="Eq. 5.14: 1/sqrt(1 + (v_c/v_a)^2)")
+    ax.set_xlabel("v_c / v_a")
+    ax.set_ylabel("|zeta| (mean over the steady strokes)")
+    ax.legend(fontsize=7)
+    fig.suptitle(f"{study.name}: zeta against Eq. 5.14", fontsize=10)
+    p = out / "zeta_against_eq_5_14.png"
+    fig.savefig(p, dpi=100)
+    plt.close(fig)
+    return p
 
 
 def _val(r, m):
