@@ -36,7 +36,7 @@ def main(argv: list[str] | None = None) -> int:
     s = run_study(study, a.out, scheduler=a.scheduler, n_workers=a.workers,
                   retry_failed=a.retry_failed, plots=not a.no_plots)
     print(f"{study.name}: {s['cases']} cases, {s['submitted']} run, {s['skipped']} already done, "
-          f"{s['failed']} failed, {s['wall_time']:.1f} s -> {a.out}/results.parquet")
+          f"{s['failed']} of them failed ({s['failed_in_table']} failed in the table), {s['wall_time']:.1f} s -> {a.out}/results.parquet")
     return 0
 
 

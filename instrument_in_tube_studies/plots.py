@@ -103,7 +103,14 @@ def _plot_metric(plt, study, ok, m):
                             layout="constrained")
     vals = [_val(r, m) for r in ok]
     finite = [v for v in vals if math.isfinite(v)]
-    vmin, vmax = (min(finite), max(finite)) if finite else (0.0, 1.0)
+    # The colour scale spans the 10th-90th percentile, so that a few outliers do not flatten the
+    # surface; the values are printed in the cells either way.
+    if len(finite) >= 10:
+        vmin, vmax = (float(v) for v in np.percentile(finite, [10, 90]))
+    else:
+        vmin, vmax = (min(finite), max(finite)) if finite else (0.0, 1.0)
+    if vmax <= vmin:
+        vmax = vmin + 1e-12
     im = None
     for ax, fv in zip(axs[0], fvals):
         z = np.full((len(ys), len(xs)), np.nan)
@@ -119,10 +126,12 @@ def _plot_metric(plt, study, ok, m):
         ax.set_yticks(range(len(ys)), [f"{v:.3g}" for v in ys], fontsize=7)
         for (j, i), v in np.ndenumerate(z):
             if math.isfinite(v):
-                ax.text(i, j, f"{v:.3g}", ha="center", va="center", fontsize=6, color="w")
+                light = (v - vmin) / (vmax - vmin) > 0.6  # viridis is light at the top
+                ax.text(i, j, f"{v:.3g}", ha="center", va="center", fontsize=6,
+                        color="k" if light else "w")
         ax.set_xlabel(x)
         ax.set_ylabel(y)
         if facet:
             ax.set_title(f"{facet} = {fv:.3g}", fontsize=8)
-    fig.colorbar(im, ax=axs[0].tolist(), label=m)
+    fig.colorbar(im, ax=axs[0].tolist(), label=m, extend="both" if len(finite) >= 10 else "neither")
     return fig

@@ -149,7 +149,8 @@ def run_study(study: Study, out: str | Path, scheduler: str | None = None, clien
 
         plot_study(study, table, out)
     return {"cases": len(study.cases), "submitted": len(todo), "skipped": skipped,
-            "failed": failed, "wall_time": time.perf_counter() - t0}
+            "failed": failed, "failed_in_table": table["status"].to_pylist().count("failed"),
+            "wall_time": time.perf_counter() - t0}
 
 
 def gather(study: Study, out: Path) -> pa.Table:
