@@ -34,5 +34,8 @@ if [ ! -x .venv/bin/python ]; then
   python3 -m venv .venv
 fi
 .venv/bin/python -m pip install -q --disable-pip-version-check -r scripts/requirements.txt
-.venv/bin/python -m pip install -q --disable-pip-version-check --no-deps -e .
+# The studies package, editable (once; -I keeps the working directory off sys.path for the check).
+if ! .venv/bin/python -I -c "import instrument_in_tube_studies as m, sys; sys.exit(m.__file__ != '$PWD/instrument_in_tube_studies/__init__.py')" 2>/dev/null; then
+  .venv/bin/python -m pip install -q --disable-pip-version-check --no-deps -e .
+fi
 bash scripts/install_fmipp.sh
