@@ -171,6 +171,7 @@ MALFORMED_PARAMETERS = [
     ('method = "grid"\n[parameters.grid]\nbend_radiuss = [0.1]', "parameters.grid.bend_radiuss: 'bend_radiuss' is not a Real parameter"),
     ('method = "grid"\n[parameters.grid]\nmu = {start = 0.1, stop = 0.5}', "parameters.grid.mu.num: missing"),
     ('method = "grid"\n[parameters.grid]\ninput.phase = [1.0]', "parameters.grid.input.phase: 'input.phase': the sine input has no"),
+    ('method = "grid"\n[parameters.grid]\n"input.phase" = [1.0]', "parameters.grid.input.phase: 'input.phase': the sine input has no"),
     ('method = "sobol"', "parameters.method: 'sobol' is not one of"),
     ('method = "lhs"\nsamples = 10\nseed = 1\n[parameters.ranges]\nmu = [0.5, 0.1]', "parameters.ranges.mu: expected [low, high]"),
     ('method = "lhs"\nsamples = 10.5\nseed = 1\n[parameters.ranges]\nmu = [0.1, 0.5]', "parameters.samples: expected an integer"),
@@ -199,6 +200,10 @@ def test_cases_of_each_method(fmu_path, tmp_path):
     g = load(write_study(tmp_path, fmu_path, 'method = "grid"\n[parameters.grid]\n'
                          'mu = {start = 0.1, stop = 0.3, num = 3}\nbend_radius = [0.2, 0.4]'))
     assert len(g.cases) == 6 and g.params == ["mu", "bend_radius"]
+    # an input field, quoted or as a dotted key
+    for key in ('"input.amplitude"', "input.amplitude"):
+        a = load(write_study(tmp_path, fmu_path, f'method = "grid"\n[parameters.grid]\n{key} = [0.002, 0.004]'))
+        assert a.params == ["input.amplitude"] and [c["input.amplitude"] for c in a.cases] == [0.002, 0.004]
     assert [c["mu"] for c in g.cases] == pytest.approx([0.1, 0.1, 0.2, 0.2, 0.3, 0.3])
     assert len({g.case_id(c) for c in g.cases}) == 6
     lhs = 'method = "lhs"\nsamples = 8\nseed = {seed}\n[parameters.ranges]\nmu = [0.1, 0.5]\nbend_radius = [0.2, 0.4]'
@@ -240,6 +245,26 @@ def test_metrics_on_synthetic_signals():
     z = case.zeta(np.exp(ln), np.ones_like(t), v, m, mu, wrap, 1.0)
     assert z["zeta"] == pytest.approx(1 / math.sqrt(2)) == z["zeta_eq_5_14"]
     assert z["zeta_retract"] == pytest.approx(z["zeta_push"])
+
+
+def test_combined_input_without_rotation(fmu_path):
+    """The combined profile (constant speed with reversals) through one FMU run, no rotation:
+    zeta = |ln(F_in/F_out)|/(mu theta) is 1 less the capstan deviation (a few %, docs/engine.md),
+    Eq. 5.14 gives 1, the rotation lag is 0 and the backlash (at the middle of the stroke) is
+    positive."""
+    s = spec.from_dict({
+        "fmu": {"path": str(fmu_path)},
+        "simulation": {"stop_time": 0.4, "step": 0.01, "t_min": 0.1},
+        "input": {"shape": "combined", "speed": 0.02, "half_period": 0.2, "vc_over_va": 0.0},
+        "parameters": {"method": "list", "cases": [{"mu": 0.2}]},
+        "outputs": {"keep": ["theta_out"], "metrics": ["zeta", "lag_amplitude", "backlash"]},
+    })
+    r = case.run_case(str(fmu_path), s.case_config(), s.cases[0])
+    assert r["status"] == "ok", r["message"]
+    assert r["zeta_eq_5_14"] == 1.0 and 0.9 < r["zeta"] < 1.02, r
+    assert r["lag_amplitude"] == pytest.approx(0.0, abs=1e-9)
+    assert r["backlash"] > 0
+    assert max(r["series"]["x_in"]) == pytest.approx(0.004) and min(r["series"]["x_in"]) == 0.0
 
 
 def test_default_fmu_is_the_packed_one(monkeypatch):

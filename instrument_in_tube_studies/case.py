@@ -125,17 +125,26 @@ def capstan_deviation(F_in, F_out, v_in, mask, mu, wrap) -> dict[str, float]:
 
 def backlash(x_in, x_out, t, t_min) -> float:
     """The branch gap of the loop x_out(x_in) at x_in = 0 (the thesis reads the backlash there,
-    Figs. 2.16, 4.8), after t_min; NaN when the input did not move both ways."""
+    Figs. 2.16, 4.8), after t_min; when 0 is not inside both branches' ranges (a stroke from 0 to
+    one side), at the middle of their common range; NaN when the input did not move both ways."""
     m = t > t_min
     x_in, x_out = x_in[m], x_out[m]
-    dx = np.gradient(x_in) if x_in.size > 1 else x_in
+    if x_in.size < 3:
+        return math.nan
+    dx = np.gradient(x_in)
+    up, down = dx > 0, dx < 0
+    if up.sum() < 2 or down.sum() < 2:
+        return math.nan
+    lo = max(x_in[up].min(), x_in[down].min())
+    hi = min(x_in[up].max(), x_in[down].max())
+    if not lo < hi:
+        return math.nan
+    at = 0.0 if lo < 0.0 < hi else 0.5 * (lo + hi)
     vals = []
-    for sel in (dx > 0, dx < 0):
+    for sel in (up, down):
         xs, ys = x_in[sel], x_out[sel]
-        if xs.size < 2 or not (xs.min() <= 0.0 <= xs.max()):
-            return math.nan
         o = np.argsort(xs)
-        vals.append(np.interp(0.0, xs[o], ys[o]))
+        vals.append(np.interp(at, xs[o], ys[o]))
     return float(abs(vals[0] - vals[1]))
 
 

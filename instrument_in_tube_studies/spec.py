@@ -180,6 +180,18 @@ def _values(v: Any, where: str) -> list[float]:
     return [float(x) for x in v]
 
 
+def _flatten_input(d: dict) -> dict:
+    """TOML reads an unquoted `input.speed = ...` as a table `input = {speed = ...}`: both spellings
+    name the input field "input.speed"."""
+    out = {}
+    for k, v in d.items():
+        if k == "input" and isinstance(v, dict):
+            out.update({f"input.{f}": x for f, x in v.items()})
+        else:
+            out[k] = v
+    return out
+
+
 def _lhs(n: int, ranges: dict[str, tuple[float, float]], seed: int) -> list[dict[str, float]]:
     """Latin hypercube: each range cut into n strata, one sample per stratum, strata shuffled
     independently per parameter (numpy's seeded generator)."""
@@ -301,7 +313,7 @@ def from_dict(raw: dict, path: Path = Path("<study>"), check_fmu: bool = True) -
     method = _str(pa, "method", "parameters.", choices=METHODS)
     if method == "grid":
         _known(pa, ("method", "grid"), "parameters.")
-        g = _table(pa, "grid", "parameters.", required=True)
+        g = _flatten_input(_table(pa, "grid", "parameters.", required=True))
         if not g:
             raise StudyError("parameters.grid: empty (give at least one parameter and its values)")
         axes = {}
@@ -318,6 +330,7 @@ def from_dict(raw: dict, path: Path = Path("<study>"), check_fmu: bool = True) -
         if not isinstance(lst, list) or not lst or not all(isinstance(c, dict) for c in lst):
             raise StudyError("parameters.cases: expected a non-empty array of tables "
                              "([[parameters.cases]])")
+        lst = [_flatten_input(c) for c in lst]
         params = list(lst[0])
         if not params:
             raise StudyError("parameters.cases[0]: empty (give at least one parameter)")
@@ -334,7 +347,7 @@ def from_dict(raw: dict, path: Path = Path("<study>"), check_fmu: bool = True) -
         _known(pa, ("method", "samples", "seed", "ranges"), "parameters.")
         n = _num(pa, "samples", "parameters.", integer=True, positive=True)
         seed = _num(pa, "seed", "parameters.", integer=True, nonneg=True)
-        r = _table(pa, "ranges", "parameters.", required=True)
+        r = _flatten_input(_table(pa, "ranges", "parameters.", required=True))
         if not r:
             raise StudyError("parameters.ranges: empty (give at least one parameter and [low, high])")
         ranges = {}
