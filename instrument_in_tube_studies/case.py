@@ -7,9 +7,11 @@ status Error, Fatal or Discard), so that one bad case does not stop the study.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
+import shutil
 import tempfile
 import time
 import traceback
@@ -18,16 +20,30 @@ from typing import Any
 
 import numpy as np
 
-_UNZIPPED: dict[tuple[str, float], str] = {}
+_UNZIPPED: dict[tuple, str] = {}
 
 
 def unzipped(fmu: str) -> str:
-    """The FMU extracted once per worker process (keyed by path and modification time)."""
+    """The FMU extracted once per FMU file (its path, size and modification time), into
+    `<tmp>/instrument_in_tube_studies/<key>/`, shared by the worker processes and the runs of a
+    machine (extracted to a private directory, then renamed into place: a directory is complete)."""
     from fmpy import extract
 
-    key = (str(fmu), os.path.getmtime(fmu))
+    st = os.stat(fmu)
+    key = (str(fmu), st.st_mtime_ns, st.st_size)
     if key not in _UNZIPPED:
-        _UNZIPPED[key] = extract(str(fmu), unzipdir=tempfile.mkdtemp(prefix="iit_fmu_"))
+        h = hashlib.sha1(repr(key).encode()).hexdigest()[:16]
+        base = Path(tempfile.gettempdir()) / "instrument_in_tube_studies"
+        target = base / h
+        if not (target / "modelDescription.xml").is_file():
+            base.mkdir(parents=True, exist_ok=True)
+            d = tempfile.mkdtemp(prefix=f".{h}.", dir=base)
+            extract(str(fmu), unzipdir=d)
+            try:
+                os.rename(d, target)
+            except OSError:  # another process was first
+                shutil.rmtree(d, ignore_errors=True)
+        _UNZIPPED[key] = str(target)
     return _UNZIPPED[key]
 
 
