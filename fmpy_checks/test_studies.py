@@ -117,6 +117,30 @@ def test_rerun_recomputes_nothing(fmu_path, tmp_path, client):
     assert [r["case_index"] for r in t] == list(range(6))
 
 
+def test_interrupted_study_loses_nothing(fmu_path, tmp_path, client):
+    """The client stops after two cases (an exception, as a Ctrl-C would): their files stay, and
+    the rerun runs only the others."""
+    p = write_study(tmp_path, fmu_path, 'method = "grid"\n[parameters.grid]\nmu = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]')
+    out = tmp_path / "out"
+
+    class Stop(Exception):
+        pass
+
+    def stop(done, _client):
+        if done == 2:
+            raise Stop
+
+    with pytest.raises(Stop):
+        run_study(load(p), out, client=client, on_result=stop, progress=False, plots=False)
+    kept = {f.name: f.stat().st_mtime_ns for f in (out / "cases").glob("*.parquet")}
+    assert len(kept) == 2
+    s = run_study(load(p), out, client=client, progress=False, plots=False)
+    assert (s["submitted"], s["skipped"], s["failed"]) == (4, 2, 0)
+    assert {f.name: f.stat().st_mtime_ns for f in (out / "cases").glob("*.parquet") if f.name in kept} == kept
+    t = pq.read_table(out / "results.parquet").to_pylist()
+    assert len(t) == 6 and all(r["status"] == "ok" for r in t)
+
+
 def test_failing_case_is_recorded_and_the_others_finish(fmu_path, tmp_path, client):
     """A wire thicker than the tube's bore: the FMU refuses it at fmi2ExitInitializationMode; that
     case is 'failed' with the FMU's message, the others are 'ok'."""
