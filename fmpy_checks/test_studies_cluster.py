@@ -88,7 +88,7 @@ def test_study_on_a_running_scheduler(fmu_path, tmp_path, cluster):
 
 def test_worker_killed_mid_study(fmu_path, tmp_path, cluster):
     """One worker is killed while it runs a case; the scheduler gives its case to the other.
-    Every case ends 'ok', once; the cases the dead worker was running were finished by the other."""
+    Every case ends 'ok', once; the case the dead worker was running was finished by the other."""
     from distributed import Client
 
     address, workers = cluster
@@ -127,5 +127,7 @@ def test_worker_killed_mid_study(fmu_path, tmp_path, cluster):
     assert len(list((out / "cases").glob("*.parquet"))) == 12
     survivor = next(pid for pid in workers if pid != killed["pid"])
     by_key = {f"case-{study.name}-{r['case_id']}": r for r in t}
-    for k in killed["keys"]:
-        assert by_key[k]["pid"] == survivor, (k, by_key[k]["pid"])
+    # The case the dead worker was executing was run again by the other one. (A case it had finished
+    # in the milliseconds between the look at `processing` and the kill may keep its pid, so: any.)
+    assert any(by_key[k]["pid"] == survivor for k in killed["keys"]), killed
+    assert {r["pid"] for r in t} <= set(workers)
