@@ -262,6 +262,10 @@ def run_case(fmu: str, cfg: dict, case: dict) -> dict[str, Any]:
                 messages.append(text)
 
         sv = dict(cfg["start_values"])
+        # The profiles reach the FMU as samples without derivatives: `extrapolate` (2) continues
+        # them smoothly over each step instead of holding every sample (the FMU's default `hold`,
+        # meant for a controller's held inputs, would make a staircase of a sine).
+        sv["input_interpolation"] = 2
         sv.update(params)
         if cfg["scene"]:
             sv["scene_file"] = cfg["scene"]
