@@ -11,6 +11,7 @@ use instrument_in_tube::fmi::model_description::GUID;
 use instrument_in_tube::fmi::variables as vars;
 use instrument_in_tube::fmi::*;
 use std::ffi::CString;
+use std::path::Path;
 use std::ptr::null_mut;
 
 mod common;
@@ -177,37 +178,49 @@ fn a_bad_enumeration_value_names_the_items_and_changes_nothing() {
     unsafe { fmi2FreeInstance(c) };
 }
 
-#[test]
-fn an_on_that_cannot_apply_is_an_error_at_initialisation_and_can_be_corrected() {
-    // The chapter-4 rotation scene (a tube in the XY plane) with gravity out of that plane.
-    let dir = std::env::temp_dir().join(format!("iit_planar_{}", std::process::id()));
+/// Writes `base` (a file of `scenes/`) edited by `edit` to a temporary directory, enters
+/// initialization with it in instance `name`, sets the fidelity `vr` to `on` and checks that
+/// fmi2ExitInitializationMode refuses it with a message containing `message`. Returns the instance
+/// (still in initialization mode) and the directory to remove.
+fn on_refused_at_initialisation(
+    name: &str,
+    base: &str,
+    edit: impl FnOnce(&mut serde_json::Value),
+    vr: u32,
+    message: &str,
+) -> (fmi2Component, std::path::PathBuf) {
+    let dir = std::env::temp_dir().join(format!("iit_{name}_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let scene = dir.join("tilted.json");
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/scenes/ch4_rotation.json"
-    ))
+    let scene = dir.join(base);
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenes")
+            .join(base),
+    )
     .unwrap();
     let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
-    json["gravity"] = serde_json::json!([0.0, 0.0, -9.81]);
+    edit(&mut json);
     std::fs::write(&scene, json.to_string()).unwrap();
-    let c = instantiate_logging("planar_on", GUID, true);
+    let c = instantiate_logging(name, GUID, true);
     enter(c, Some(scene.to_str().unwrap()));
-    assert_eq!(
-        set_int(c, vars::VR_PLANAR, vars::FIDELITY_ON),
-        fmi2Status_fmi2OK
-    );
+    assert_eq!(set_int(c, vr, vars::FIDELITY_ON), fmi2Status_fmi2OK);
     assert_eq!(
         unsafe { fmi2ExitInitializationMode(c) },
         fmi2Status_fmi2Error
     );
-    assert!(
-        logged(
-            "planar_on",
-            "fidelity.planar is \"on\" but the scene is not planar: gravity"
-        ),
-        "{:?}",
-        messages("planar_on")
+    assert!(logged(name, message), "{:?}", messages(name));
+    (c, dir)
+}
+
+#[test]
+fn an_on_that_cannot_apply_is_an_error_at_initialisation_and_can_be_corrected() {
+    // The chapter-4 rotation scene (a tube in the XY plane) with gravity out of that plane.
+    let (c, dir) = on_refused_at_initialisation(
+        "planar_on",
+        "ch4_rotation.json",
+        |json| json["gravity"] = serde_json::json!([0.0, 0.0, -9.81]),
+        vars::VR_PLANAR,
+        "fidelity.planar is \"on\" but the scene is not planar: gravity",
     );
     // Still in initialization mode: correct the parameter and go on.
     assert_eq!(
@@ -252,34 +265,12 @@ fn a_discard_is_restarted_by_rollback() {
 
 #[test]
 fn quasi_static_on_with_the_explicit_reference_is_an_error_naming_the_condition() {
-    let dir = std::env::temp_dir().join(format!("iit_qs_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let scene = dir.join("explicit.json");
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/scenes/free_wire_gravity.json"
-    ))
-    .unwrap();
-    let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
-    json["solver"]["method"] = serde_json::json!("explicit");
-    std::fs::write(&scene, json.to_string()).unwrap();
-    let c = instantiate_logging("qs_on", GUID, true);
-    enter(c, Some(scene.to_str().unwrap()));
-    assert_eq!(
-        set_int(c, vars::VR_QUASI_STATIC, vars::FIDELITY_ON),
-        fmi2Status_fmi2OK
-    );
-    assert_eq!(
-        unsafe { fmi2ExitInitializationMode(c) },
-        fmi2Status_fmi2Error
-    );
-    assert!(
-        logged(
-            "qs_on",
-            "fidelity.quasi_static \"on\" needs solver.method \"implicit\""
-        ),
-        "{:?}",
-        messages("qs_on")
+    let (c, dir) = on_refused_at_initialisation(
+        "qs_on",
+        "free_wire_gravity.json",
+        |json| json["solver"]["method"] = serde_json::json!("explicit"),
+        vars::VR_QUASI_STATIC,
+        "fidelity.quasi_static \"on\" needs solver.method \"implicit\"",
     );
     unsafe { fmi2FreeInstance(c) };
     let _ = std::fs::remove_dir_all(&dir);
