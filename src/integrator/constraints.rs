@@ -33,6 +33,39 @@ pub fn links(base: &Vector3<f64>, xs: &[Vector3<f64>], lengths: &[f64], out: &mu
     }
 }
 
+/// Links of a chain whose nodes moved by `dxs` (and the base by `base_dx`) from a configuration
+/// with link vectors `chain_n` (x_k − x_{k−1} there), with c the change of each link's length
+/// from that configuration, computed from the increments alone: c = (2d·Δ + |Δ|²)/(|d + Δ| + |d|)
+/// with Δ = dx_k − dx_{k−1}. Its round-off is relative to the increment, not to the positions: an
+/// implicit stage divides c by (hd)², and over a step of 1e-9 s the absolute rounding of a link
+/// length (1e-17 m) would be a force of newtons on an axially rigid wire.
+pub fn links_moved(
+    chain_n: &[Vector3<f64>],
+    base_dx: &Vector3<f64>,
+    dxs: &[Vector3<f64>],
+    out: &mut [Link],
+) {
+    for k in 0..dxs.len() {
+        let p = if k == 0 { base_dx } else { &dxs[k - 1] };
+        let delta = dxs[k] - p;
+        let d0 = chain_n[k];
+        let d = d0 + delta;
+        let l = d.norm();
+        out[k] = Link {
+            e: d / l,
+            l,
+            c: (2.0 * d0.dot(&delta) + delta.norm_squared()) / (l + d0.norm()),
+        };
+    }
+}
+
+/// The link vectors x_k − x_{k−1} (x_{−1} the base) of a configuration, for [`links_moved`].
+pub fn link_vectors(base: &Vector3<f64>, xs: &[Vector3<f64>], out: &mut [Vector3<f64>]) {
+    for k in 0..xs.len() {
+        out[k] = xs[k] - if k == 0 { base } else { &xs[k - 1] };
+    }
+}
+
 /// c̈ − G·a, the part of the constraint acceleration that does not depend on the free nodes'
 /// accelerations: |Δv_⊥|²/l, minus e·a_base for the first link.
 pub fn velocity_term(

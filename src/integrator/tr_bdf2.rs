@@ -58,6 +58,8 @@ struct Stage {
     a: Vec<Vector3<f64>>,
     alpha: Vec<Vector3<f64>>,
     x: Vec<Vector3<f64>>,
+    /// Displacement x − x_n from the step's start (the constraints are evaluated on it).
+    dx: Vec<Vector3<f64>>,
     psi: Vec<Vector3<f64>>,
     v: Vec<Vector3<f64>>,
     w: Vec<Vector3<f64>>,
@@ -74,6 +76,7 @@ impl Stage {
             a: z.clone(),
             alpha: z.clone(),
             x: z.clone(),
+            dx: z.clone(),
             psi: z.clone(),
             v: z.clone(),
             w: z.clone(),
@@ -234,6 +237,9 @@ pub struct TrBdf2 {
     /// Factorisation for the consistent accelerations of the explicit stage.
     lu0: BlockTridiagonalLu<7>,
     links: Vec<Link>,
+    /// Link vectors and base position at the step's start (see [`constraints::links_moved`]).
+    chain_n: Vec<Vector3<f64>>,
+    base_n: Vector3<f64>,
     /// The plane of the system when its tangents were taken (planar model: the Newton systems
     /// are solved in the reduced unknowns (a·e1, a·e2, α·n, λ) per node, 4×4 blocks).
     plane: Option<PlaneOfMotion>,
@@ -274,10 +280,12 @@ pub struct TrBdf2 {
 }
 
 /// Base quantities of a stage: v_b, x_b, ω_b, ψ_b with
-/// v = v_b + hd·a, x = x_b + hd·v, ω = ω_b + hd·α, ψ = ψ_b + hd·T(ψ)⁻¹ω.
+/// v = v_b + hd·a, x = x_b + hd·v, ω = ω_b + hd·α, ψ = ψ_b + hd·T(ψ)⁻¹ω; `dxb` = x_b − x_n,
+/// formed from the velocities (not by subtraction).
 struct StageBase {
     vb: Vec<Vector3<f64>>,
     xb: Vec<Vector3<f64>>,
+    dxb: Vec<Vector3<f64>>,
     wb: Vec<Vector3<f64>>,
     psib: Vec<Vector3<f64>>,
 }
@@ -300,6 +308,8 @@ impl TrBdf2 {
             a_mat: BlockTridiagonal::zeros(n_nodes),
             lu0: BlockTridiagonalLu::new(n_nodes),
             links: vec![Link::default(); n_nodes],
+            chain_n: vec![Vector3::zeros(); n_nodes],
+            base_n: Vector3::zeros(),
             plane: None,
             reduction: SMatrix::zeros(),
             selection: None,
@@ -738,6 +748,7 @@ impl TrBdf2 {
         for (i, r_n) in rn.iter().enumerate().take(stage.a.len()) {
             stage.v[i] = base.vb[i] + stage.a[i] * hd;
             stage.x[i] = base.xb[i] + stage.v[i] * hd;
+            stage.dx[i] = base.dxb[i] + stage.v[i] * hd;
             stage.w[i] = base.wb[i] + stage.alpha[i] * hd;
             // ψ = ψ_b + hd·T(ψ)⁻¹ω: fixed point, contracting since |ψ| ≪ 1.
             // Stops once an iterate repeats to round-off (at once when ψ_b ∥ ω, e.g. planar).
@@ -802,8 +813,9 @@ impl TrBdf2 {
             };
             let lengths = sys.chain_lengths();
             if let Some(lengths) = lengths {
+                let _ = lengths;
                 let (xb, _, _) = sys.base_motion(t_stage);
-                constraints::links(&xb, &self.trial.x, lengths, &mut self.links);
+                constraints::links_moved(&self.chain_n, &(xb - self.base_n), &stage.dx, &mut self.links);
                 let lambda = &stage.lambda;
                 constraints::add_forces(&self.links, lambda, &mut self.f);
             }
@@ -854,8 +866,9 @@ impl TrBdf2 {
                     self.rhs[7 * i + a] = -rf[a];
                     self.rhs[7 * i + 3 + a] = -rm[a];
                 }
-                // Below 1e-14 m the constraint residual is round-off; dividing it by (hd)² would
-                // only inject noise into small steps.
+                // c is the link's length change over the step (from the increments, see
+                // `constraints::links_moved`): divided by (hd)², an absolute length's rounding
+                // would be noise of newtons in the tensions of short steps.
                 let c = self.links[i].c;
                 self.rhs[7 * i + 6] = if constrained { -c / (hd * hd) } else { 0.0 };
             }
@@ -1033,8 +1046,9 @@ impl TrBdf2 {
         };
         self.stats.load_evaluations += 1;
         let constrained = if let Some(lengths) = sys.chain_lengths() {
+            let _ = lengths;
             let (xb, vb, _) = sys.base_motion(t_stage);
-            constraints::links(&xb, &self.trial.x, lengths, &mut self.links);
+            constraints::links_moved(&self.chain_n, &(xb - self.base_n), &stage.dx, &mut self.links);
             constraints::add_forces(&self.links, &stage.lambda, &mut self.f);
             power[1] -= stage.lambda[0] * self.links[0].e.dot(&vb);
             true
@@ -1372,6 +1386,10 @@ impl TrBdf2 {
             self.first_stage_at = None;
         }
         let xn = state.nodes.clone();
+        if sys.chain_lengths().is_some() {
+            self.base_n = sys.base_motion(t).0;
+            constraints::link_vectors(&self.base_n, &xn.x, &mut self.chain_n);
+        }
         let reuse = self.params.stage_solver == StageSolver::LineSearch
             && self.first_stage_at == Some(t)
             && {
@@ -1398,6 +1416,7 @@ impl TrBdf2 {
         let base2 = StageBase {
             vb: (0..n).map(|i| xn.v[i] + self.s1.a[i] * hd).collect(),
             xb: (0..n).map(|i| xn.x[i] + xn.v[i] * hd).collect(),
+            dxb: (0..n).map(|i| xn.v[i] * hd).collect(),
             wb: (0..n).map(|i| xn.w[i] + self.s1.alpha[i] * hd).collect(),
             psib: (0..n).map(|i| xn.w[i] * hd).collect(),
         };
@@ -1421,6 +1440,7 @@ impl TrBdf2 {
                 .map(|i| xn.v[i] + (self.s1.a[i] + s2.a[i]) * hw)
                 .collect(),
             xb: (0..n).map(|i| xn.x[i] + (xn.v[i] + s2.v[i]) * hw).collect(),
+            dxb: (0..n).map(|i| (xn.v[i] + s2.v[i]) * hw).collect(),
             wb: (0..n)
                 .map(|i| xn.w[i] + (self.s1.alpha[i] + s2.alpha[i]) * hw)
                 .collect(),
