@@ -4,9 +4,9 @@ communication steps, with the FMU in its quasi-static mode.
 
 The rotation of the default scene is far below its lowest natural frequency (228 Hz), so the
 example sets `quasi_static = auto` and declares `input_bandwidth = 2` Hz: the FMU picks the
-quasi-static mode at initialisation (f_input ≤ f1/10), over 1000× faster than the dynamic one
+quasi-static mode at initialisation (f_input ≤ f1/10), about 80× faster than the dynamic one
 and within 1 % of it (tests/fmu_quasi_static.rs); the dynamic mode of this rotation runs at
-about 0.001× real time.
+about 0.07× real time.
 
 The plant, seen from the controller: once the wire has wound up against the wall friction, the
 tip turns with the proximal end, dθ_out/dθ_in ≈ 1 (measured below), behind a friction lag. The

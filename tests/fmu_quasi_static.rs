@@ -2,13 +2,11 @@
 //! θ_in = (π/2)·sin(2π·2 Hz·t) at 10 ms communication steps (with input derivatives, so that both
 //! runs follow the same path whatever the step), once with
 //! `quasi_static = off` (dynamic, TR-BDF2) and once with `quasi_static = on`, and with `auto` and
-//! a declared `input_bandwidth`. The dynamic run is slow (slowly sliding, rotating contacts: about
-//! 0.001× real time on this machine), so the comparison covers the first `DURATION` of the
-//! rotation: 50 ms, a tenth of its period (the rise to 59 % of the amplitude), about 50 s of CPU
-//! (measured: theta_out 0.039 % RMS, M_in 0.24 % RMS, 4930× less CPU; at 1 ms steps the
-//! quasi-static run costs three times as much). The whole period is the
-//! `#[ignore]`d test below. CPU time of the process (`CLOCK_PROCESS_CPUTIME_ID`), so that the
-//! load of the machine does not change the ratio.
+//! a declared `input_bandwidth`. The comparison covers the first `DURATION` of the rotation:
+//! 50 ms, a tenth of its period (the rise to 59 % of the amplitude). Measured: theta_out 0.040 %
+//! RMS, M_in 0.25 % RMS. The CPU times of both runs are printed (process CPU time,
+//! `CLOCK_PROCESS_CPUTIME_ID`), not asserted: speed lives in the benchmarks
+//! (docs/benchmarks.md). The whole period is the `#[ignore]`d test below.
 
 use instrument_in_tube::fmi::instance::{Instance, ModelState};
 use instrument_in_tube::fmi::variables as vars;
@@ -103,11 +101,10 @@ fn compare(duration: f64) {
     );
     assert!(theta_rms < 0.01, "theta_out RMS {theta_rms}");
     assert!(m_rms < 0.01, "M_in RMS {m_rms}");
-    assert!(speedup >= 1000.0, "speed-up {speedup}");
 }
 
 #[test]
-fn quasi_static_rotation_is_within_1_percent_of_dynamic_at_1000x_its_speed() {
+fn quasi_static_rotation_is_within_1_percent_of_dynamic() {
     compare(DURATION);
 }
 

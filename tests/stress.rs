@@ -60,17 +60,14 @@ fn assert_no_failure(rs: &[RunResult]) {
     );
 }
 
-/// Seeds of the CI form that overrun its CPU budget on the current engine, all with high friction
-/// (μ 0.7–0.9, c_v·v far into saturation) and stiff walls: the slow friction Newton of
-/// docs/engine.md, "Known limitations" (e.g. seed 33: 2 ms of its first 10 ms step took 1861
-/// internal steps, 1085 rejected, 310 Newton failures). In CI they run with a budget of
-/// [`KNOWN_SLOW_BUDGET`] s and may overrun it; any other failure of theirs (panic, NaN, energy)
-/// still fails the test. The full form and docs/stress.md count them like every other seed.
-/// (Seed 29 joined when the static solver's Levenberg shift let it past t = 0. Seed 0, 4
-/// elements, μ = 1.36, c_v = 2.9e4 s/m and no damping, joined when the fast tangent refresh let
-/// Newton converge where it used to fail: its second step now chatters between stick and slip at
-/// 1e-10–1e-8 s, error-test rejections in ω, instead of stopping with a Discard in 3 s.)
-const KNOWN_SLOW: &[u64] = &[0, 12, 19, 29, 33, 34];
+/// Seeds of the CI form that overrun its CPU budget on the current engine: seed 0 (4 elements,
+/// μ = 1.36, c_v = 2.9e4 s/m, no damping), whose second step chatters between stick and slip at
+/// 1e-10–1e-8 s with error-test rejections in ω, and seed 34 (docs/engine.md, "Known
+/// limitations"). In CI they run with a budget of [`KNOWN_SLOW_BUDGET`] s and may overrun it; any
+/// other failure of theirs (panic, NaN, energy) still fails the test. The full form and
+/// docs/stress.md count them like every other seed. (Seeds 12, 19, 29 and 33 left the list when
+/// the line-search stage solver became the default: 2.0, 2.4, 0.9 and 1.5 s CPU.)
+const KNOWN_SLOW: &[u64] = &[0, 34];
 const KNOWN_SLOW_BUDGET: u64 = 3;
 /// CPU budgets of the CI form [s].
 const SHORT_SEED_BUDGET: u64 = 10;

@@ -399,8 +399,8 @@ print(np.log(r[\"F_in\"][k] / r[\"F_out\"][k]))     # 0.302, about +mu pi/2 (cap
          f1 of the initial equilibrium (228 Hz on the default scene), the model dissipates and \
          the inertia of a translation at <code>input_speed</code> [m/s] stays below 1 % of the tip \
          preload; dynamic when no bandwidth is declared. On the default scene rotated by \
-         (pi/2)&#183;sin(2 pi 2 Hz t) the quasi-static run is within 0.039 % (theta_out) and 0.24 % \
-         (M_in) RMS of the dynamic one over its first 50 ms at 10 ms steps, at 4930x less CPU. <b>planar</b> (3 DOF per node): \
+         (pi/2)&#183;sin(2 pi 2 Hz t) the quasi-static run is within 0.040 % (theta_out) and 0.25 % \
+         (M_in) RMS of the dynamic one over its first 50 ms at 10 ms steps, at 83x less CPU. <b>planar</b> (3 DOF per node): \
          <i>auto</i> when the scene is planar, 3-D from the first proximal rotation on (exact); \
          <i>on</i> for a scene that is not planar is an error at initialisation naming the \
          condition. <b>broad_phase</b> (exact) and <b>jacobian_reuse</b> (error-controlled): \

@@ -292,7 +292,7 @@ pub struct SolverSpec {
     pub max_steps: usize,
     /// State at t = 0. Default `static_equilibrium`.
     pub initial_state: InitialStateSpec,
-    /// How the implicit stages are solved. Default `trust_region`.
+    /// How the implicit stages are solved. Default `line_search`.
     pub stage_solver: StageSolverSpec,
 }
 
@@ -301,11 +301,11 @@ pub struct SolverSpec {
 #[serde(rename_all = "snake_case")]
 pub enum StageSolverSpec {
     /// Newton on the friction law as it is, with a trust region on the sliding velocity and
-    /// backtracking (the default).
-    #[default]
+    /// backtracking.
     TrustRegion,
     /// Newton with an exact line search on the stage's incremental potential, the friction's
-    /// normal force lagged and updated by outer iterations.
+    /// normal force lagged and updated by outer iterations (the default).
+    #[default]
     LineSearch,
 }
 
@@ -335,7 +335,7 @@ impl Default for SolverSpec {
             max_newton_iterations: 8,
             max_steps: 10_000_000,
             initial_state: InitialStateSpec::StaticEquilibrium,
-            stage_solver: StageSolverSpec::TrustRegion,
+            stage_solver: StageSolverSpec::LineSearch,
         }
     }
 }
