@@ -441,6 +441,11 @@ pub fn static_equilibrium(
 
 /// Escalations (×10 from 1e-6) of the static solver's Levenberg shift before it gives up.
 const MAX_SHIFTS: usize = 12;
+/// Newton corrections of the static solver below which no monotone step need exist (the level
+/// function is rounding noise there): largest nodal move \[m\] and turn \[rad\]. A wire of
+/// 166 nodes stalls at 4e-13 m and 2e-10 rad.
+const ROUNDING_FLOOR_MOVE: f64 = 1e-10;
+const ROUNDING_FLOOR_TURN: f64 = 1e-8;
 /// Halvings of the capped Newton step before the static solver raises the shift instead.
 const LINE_SEARCH_HALVINGS: usize = 10;
 
@@ -657,8 +662,22 @@ fn solve_static(
                 alpha *= 0.5;
             }
             if !accepted {
+                // At the rounding floor no step decreases the level function any more: converged
+                // if the plain Newton correction is that small too (checked with the shift off).
+                let at_floor = dmax < ROUNDING_FLOOR_MOVE && rmax < ROUNDING_FLOOR_TURN;
+                if at_floor && shift == 0.0 {
+                    return Ok(if lengths.is_some() {
+                        lambda
+                    } else {
+                        Vec::new()
+                    });
+                }
                 last_err = format!("no monotone Newton step (correction {step_norm:e} m)");
-                shift = (shift * 10.0).max(1e-6);
+                shift = if at_floor {
+                    0.0
+                } else {
+                    (shift * 10.0).max(1e-6)
+                };
                 continue;
             }
             shift = if shift < 1e-8 { 0.0 } else { 0.5 * shift };

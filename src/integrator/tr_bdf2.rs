@@ -815,7 +815,12 @@ impl TrBdf2 {
             if let Some(lengths) = lengths {
                 let _ = lengths;
                 let (xb, _, _) = sys.base_motion(t_stage);
-                constraints::links_moved(&self.chain_n, &(xb - self.base_n), &stage.dx, &mut self.links);
+                constraints::links_moved(
+                    &self.chain_n,
+                    &(xb - self.base_n),
+                    &stage.dx,
+                    &mut self.links,
+                );
                 let lambda = &stage.lambda;
                 constraints::add_forces(&self.links, lambda, &mut self.f);
             }
@@ -1048,7 +1053,12 @@ impl TrBdf2 {
         let constrained = if let Some(lengths) = sys.chain_lengths() {
             let _ = lengths;
             let (xb, vb, _) = sys.base_motion(t_stage);
-            constraints::links_moved(&self.chain_n, &(xb - self.base_n), &stage.dx, &mut self.links);
+            constraints::links_moved(
+                &self.chain_n,
+                &(xb - self.base_n),
+                &stage.dx,
+                &mut self.links,
+            );
             constraints::add_forces(&self.links, &stage.lambda, &mut self.f);
             power[1] -= stage.lambda[0] * self.links[0].e.dot(&vb);
             true
