@@ -2,8 +2,8 @@
 //! `fmi2*` functions called in-process (the same code as `binaries/linux64/InstrumentInTube.so`,
 //! built with the same release profile), as `tests/fmi_boundary.rs` does.
 //!
-//! Default scene (no `scene_file`), x_in = 20 mm·sin(2π·1 Hz·t) set before every step, 1 ms
-//! communication steps; each `fmi2DoStep` call is timed on its own, in wall time (`Instant`) and in
+//! Default scene (no `scene_file`), x_in = 20 mm·sin(2π·1 Hz·t) set before every step with
+//! `input_interpolation = extrapolate` (fmpy sets no input derivatives), 1 ms communication steps; each `fmi2DoStep` call is timed on its own, in wall time (`Instant`) and in
 //! the thread's CPU time (`CLOCK_THREAD_CPUTIME_ID`, which excludes waiting for the CPU on a shared
 //! machine); F_in is read back after it (not timed). Units: µs per call, s of simulated time.
 
@@ -84,6 +84,13 @@ pub fn time_do_step(duration: f64, h: f64) -> Result<StepTiming, String> {
             fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, duration),
             "fmi2SetupExperiment",
         )?;
+        // A sine sampled without derivatives: `extrapolate` makes it a smooth ramp (under the
+        // default `hold` it is a staircase the wire follows in stick-slip jumps).
+        let (vr, v) = (
+            vars::VR_INPUT_INTERPOLATION,
+            vars::INTERPOLATION_EXTRAPOLATE,
+        );
+        ok(fmi2SetInteger(c, &vr, 1, &v), "fmi2SetInteger")?;
         ok(
             fmi2EnterInitializationMode(c),
             "fmi2EnterInitializationMode",
