@@ -1,8 +1,17 @@
 """One case of a study: the input profile, the FMU run through fmpy, and the derived metrics.
 
-`run_case` is what a Dask worker executes. It never raises for a failing FMU call: the case comes
-back with status "failed" and the FMU's message (fmpy's exception and the FMU's log lines of
-status Error, Fatal or Discard), so that one bad case does not stop the study.
+`run_case` is what a Dask worker executes (and what a sequential loop runs). It never raises for a
+failing FMU call: the case comes back with status "failed" and the FMU's message (fmpy's
+exception and the FMU's log lines of status Error, Fatal or Discard), so that one bad case does not
+stop the study.
+
+The FMU is loaded once per process and thread, not once per case: the model description is read
+once per extracted FMU, the shared library is loaded and the instance created (fmpy's `FMU2Slave`)
+on the thread's first case, and every further case starts from `fmi2Reset`, which returns the
+instance to its freshly instantiated state. A case that fails frees its instance (the next one
+instantiates anew). The communication loop is `simulate`: the calls of fmpy's `simulate_fmu` for a
+co-simulation (the same order, tolerance, stop time and step sizes), without its generic input
+interpolation and recorder.
 """
 
 from __future__ import annotations
@@ -13,6 +22,7 @@ import math
 import os
 import shutil
 import tempfile
+import threading
 import time
 import traceback
 from pathlib import Path
@@ -45,6 +55,138 @@ def unzipped(fmu: str) -> str:
                 shutil.rmtree(d, ignore_errors=True)
         _UNZIPPED[key] = str(target)
     return _UNZIPPED[key]
+
+
+# --- the FMU, loaded once per process and thread ----------------------------------------------
+
+
+class ModelInfo:
+    """What a case needs of the model description, read once per extracted FMU."""
+
+    def __init__(self, unzipdir: str):
+        from fmpy import read_model_description
+
+        self.md = read_model_description(unzipdir)
+        self.defaults = {v.name: float(v.start) for v in self.md.modelVariables
+                         if v.causality == "parameter" and v.type == "Real"}
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        ex = self.md.defaultExperiment
+        self.tolerance = float(ex.tolerance) if ex is not None and ex.tolerance is not None else None
+
+
+_MODELS: dict[str, ModelInfo] = {}
+_SCENES: dict[tuple, dict] = {}
+_LOCAL = threading.local()  # .slaves: {unzipdir: Slave} of this thread
+
+
+def model_info(unzipdir: str) -> ModelInfo:
+    if unzipdir not in _MODELS:
+        _MODELS[unzipdir] = ModelInfo(unzipdir)
+    return _MODELS[unzipdir]
+
+
+class Slave:
+    """One FMU instance (fmpy's FMU2Slave) reused across the cases of a thread: fmi2Reset between
+    cases. `messages` collects the FMU's log lines of status Discard, Error, Fatal of the case."""
+
+    def __init__(self, unzipdir: str, info: ModelInfo):
+        from fmpy.simulation import instantiate_fmu
+
+        self.messages: list[str] = []
+        self.fmu = instantiate_fmu(unzipdir, info.md, "CoSimulation", logger=self._log)
+        self.used = False
+
+    def _log(self, component, instance, status, category, message):
+        if status >= 2:  # fmi2Discard, fmi2Error, fmi2Fatal
+            self.messages.append(message.decode(errors="replace") if isinstance(message, bytes) else str(message))
+
+    def free(self) -> None:
+        try:
+            self.fmu.freeInstance()
+        except Exception:  # noqa: BLE001 - an instance in fmi2Fatal may refuse; it is dropped anyway
+            pass
+
+
+def _slave(unzipdir: str, info: ModelInfo) -> Slave:
+    slaves = getattr(_LOCAL, "slaves", None)
+    if slaves is None:
+        slaves = _LOCAL.slaves = {}
+    if unzipdir not in slaves:
+        slaves[unzipdir] = Slave(unzipdir, info)
+    return slaves[unzipdir]
+
+
+def _drop_slave(unzipdir: str) -> None:
+    s = getattr(_LOCAL, "slaves", {}).pop(unzipdir, None)
+    if s is not None:
+        s.free()
+
+
+def simulate(unzipdir: str, n: int, step: float, x_in: np.ndarray, theta_in: np.ndarray,
+             start_values: dict, outputs: list[str], messages: list[str]) -> dict[str, np.ndarray]:
+    """n communication steps of `step` from t = 0 with the inputs x_in[k], theta_in[k] set at
+    t_k = k*step (k = 0..n); returns {"time", *outputs} at the n + 1 communication points. The
+    calls are those of fmpy's simulate_fmu for a co-simulation FMU: setupExperiment with the
+    default experiment's tolerance and the stop time, the start values (fmpy's apply_start_values,
+    before and in initialization mode), the inputs at t = 0, exitInitializationMode, then per step
+    the inputs and fmi2DoStep(t_k, t_{k+1} - t_k). The FMU's log lines of status >= Discard are
+    appended to `messages`. Raises fmpy's FMICallException for a call that fails."""
+    from fmpy.fmi2 import fmi2Real, fmi2True, fmi2ValueReference
+    from fmpy.simulation import apply_start_values, settable_in_initialization_mode, settable_in_instantiated
+
+    info = model_info(unzipdir)
+    slave = _slave(unzipdir, info)
+    slave.messages = messages
+    fmu = slave.fmu
+    done = False
+    try:
+        if slave.used:
+            fmu.reset()
+        slave.used = True
+        stop = n * step
+        fmu.setupExperiment(tolerance=info.tolerance, startTime=0.0, stopTime=stop)
+        rest = apply_start_values(fmu, info.md, start_values, settable=settable_in_instantiated)
+        fmu.enterInitializationMode()
+        rest = apply_start_values(fmu, info.md, rest, settable=settable_in_initialization_mode)
+        c = fmu.component
+        set_real, get_real, do_step = fmu.fmi2SetReal, fmu.fmi2GetReal, fmu.fmi2DoStep
+        vin = (fmi2ValueReference * 2)(info.vr["x_in"], info.vr["theta_in"])
+        uin = (fmi2Real * 2)()
+        m = len(outputs)
+        vout = (fmi2ValueReference * m)(*[info.vr[k] for k in outputs])
+        uout = (fmi2Real * m)()
+        row = np.ctypeslib.as_array(uout) if m else np.empty(0)
+        rows = np.empty((n + 1, m))
+        xs, ths = np.asarray(x_in, dtype=float).tolist(), np.asarray(theta_in, dtype=float).tolist()
+        uin[0], uin[1] = xs[0], ths[0]
+        set_real(c, vin, 2, uin)
+        fmu.exitInitializationMode()
+        if rest:
+            raise Exception("The start values for the following variables could not be set: "
+                            + ", ".join(rest.keys()))
+        if m:
+            get_real(c, vout, m, uout)
+        rows[0] = row
+        t = 0.0
+        for k in range(n):
+            t1 = (k + 1) * step
+            uin[0], uin[1] = xs[k], ths[k]
+            set_real(c, vin, 2, uin)
+            do_step(c, t, t1 - t, fmi2True)
+            if m:
+                get_real(c, vout, m, uout)
+            rows[k + 1] = row
+            t = t1
+        fmu.terminate()
+        done = True
+    finally:
+        slave.messages = []
+        if not done:  # a failed case: a fresh instance for the next one
+            _drop_slave(unzipdir)
+    res = {"time": np.arange(n + 1) * step}
+    for j, k in enumerate(outputs):
+        res[k] = rows[:, j]
+    return res
 
 
 # --- the input profiles of the thesis ---------------------------------------------------------
@@ -189,10 +331,15 @@ def zeta(F_in, F_out, v_in, mask, mu, wrap, vc_over_va) -> dict[str, float]:
 
 
 def _scene_json(unzipdir: str, scene: str) -> dict:
+    """The scene file of the case as a dict (read once per file and modification time; {} when it
+    cannot be read: the FMU reports that)."""
     name = scene or "default_scene.json"
     p = Path(name) if Path(name).is_absolute() else Path(unzipdir) / "resources" / name
     try:
-        return json.loads(p.read_text())
+        key = (str(p), os.stat(p).st_mtime_ns)
+        if key not in _SCENES:
+            _SCENES[key] = json.loads(p.read_text())
+        return _SCENES[key]
     except (OSError, ValueError):
         return {}
 
@@ -217,16 +364,13 @@ def effective(name: str, case_params: dict, cfg: dict, scene: dict, defaults: di
 
 def run_case(fmu: str, cfg: dict, case: dict) -> dict[str, Any]:
     """Runs one case; returns {"status", "message", "wall_time", "cpu_time", "pid", metrics...,
-    "series": {...}}."""
+    "series": {name: float64 array}}."""
     t0, c0 = time.perf_counter(), time.thread_time()
     messages: list[str] = []
     try:
-        from fmpy import read_model_description, simulate_fmu
-
         unzipdir = unzipped(fmu)
-        md = read_model_description(unzipdir)
-        defaults = {v.name: float(v.start) for v in md.modelVariables
-                    if v.causality == "parameter" and v.type == "Real"}
+        info = model_info(unzipdir)
+        defaults = info.defaults
         params = {k: v for k, v in case.items() if not k.startswith("input.")}
         inp = dict(cfg["input"])
         for k, v in case.items():
@@ -239,11 +383,10 @@ def run_case(fmu: str, cfg: dict, case: dict) -> dict[str, Any]:
 
         step, stop = cfg["step"], cfg["stop_time"]
         n = int(round(stop / step))
-        # The input is sampled 10 times per communication step (fmpy interpolates linearly).
-        ti = np.linspace(0.0, n * step, 10 * n + 1)
-        x, th, _, _ = profile(inp, ti, d_w)
-        sig = np.zeros(ti.size, dtype=[("time", np.double), ("x_in", np.double), ("theta_in", np.double)])
-        sig["time"], sig["x_in"], sig["theta_in"] = ti, x, th
+        # The input at the communication points, set before each step (the FMU continues it over
+        # the step, below).
+        t = np.arange(n + 1) * step
+        x_in, th_in, _, _ = profile(inp, t, d_w)
 
         needed = set(cfg["keep"])
         ms = cfg["metrics"]
@@ -256,11 +399,6 @@ def run_case(fmu: str, cfg: dict, case: dict) -> dict[str, Any]:
         if "energy_dissipated" in ms:
             needed |= {"friction_energy"}
 
-        def logger(component, instance, status, category, message):
-            if status >= 2:  # fmi2Discard, fmi2Error, fmi2Fatal
-                text = message.decode(errors="replace") if isinstance(message, bytes) else str(message)
-                messages.append(text)
-
         sv = dict(cfg["start_values"])
         # The profiles reach the FMU as samples without derivatives: `extrapolate` (2) continues
         # them smoothly over each step instead of holding every sample (the FMU's default `hold`,
@@ -269,11 +407,7 @@ def run_case(fmu: str, cfg: dict, case: dict) -> dict[str, Any]:
         sv.update(params)
         if cfg["scene"]:
             sv["scene_file"] = cfg["scene"]
-        r = simulate_fmu(unzipdir, fmi_type="CoSimulation", start_time=0.0, stop_time=n * step,
-                         output_interval=step, input=sig, start_values=sv,
-                         output=sorted(needed) or None, logger=logger)
-        t = r["time"]
-        x_in, th_in, v_in, _ = profile(inp, t, d_w)
+        r = simulate(unzipdir, n, step, x_in, th_in, sv, sorted(needed), messages)
         # The velocity at the middle of the step ending at t: a reversal at a communication point
         # belongs to the new stroke only from the next sample on.
         _, _, v_in, _ = profile(inp, np.maximum(t - 0.5 * step, 0.0), d_w)
@@ -292,9 +426,9 @@ def run_case(fmu: str, cfg: dict, case: dict) -> dict[str, Any]:
             out.update(zeta(r["F_in"], r["F_out"], v_in, mask, mu, wrap, vc))
         if "energy_dissipated" in ms:
             out["energy_dissipated"] = float(r["friction_energy"][-1] - r["friction_energy"][0])
-        series = {"time": t.tolist(), "x_in": x_in.tolist(), "theta_in": th_in.tolist()}
+        series = {"time": t, "x_in": np.asarray(x_in, dtype=float), "theta_in": np.asarray(th_in, dtype=float)}
         for k in cfg["keep"]:
-            series[k] = np.asarray(r[k], dtype=float).tolist()
+            series[k] = np.asarray(r[k], dtype=float)
         out.update(status="ok", message="", series=series)
     except Exception as e:  # noqa: BLE001 - a failing case is a result, not a crash
         text = f"{type(e).__name__}: {e}"
