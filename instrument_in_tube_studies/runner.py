@@ -8,7 +8,7 @@ were running. At the end the case files of the study are gathered into `DIR/resu
 row per case, in the study's order) and the plots are drawn next to it.
 
 Without a scheduler address the study runs on an embedded `LocalCluster` with one single-threaded
-worker process per core. A worker that dies (killed, out of memory) loses its running case to the
+worker process per core, with the Dask settings of `CLUSTER_CONFIG`. A worker that dies (killed, out of memory) loses its running case to the
 scheduler, which runs it again on another worker; as results are keyed by case id, a case is
 written once whatever the number of attempts.
 """
@@ -77,11 +77,34 @@ class Progress:
         self.stream.flush()
 
 
+# Dask settings of the embedded cluster. A case runs for a fraction of a second or more in a
+# single-threaded worker process with a core of its own; Dask's defaults, made for many short tasks
+# and for the dashboard, keep every process waking up and cost CPU time the cases would have (on the
+# 2-core benchmark of docs/benchmarks.md: 74 ms of CPU per case of 0.24 s beside the cases with the
+# defaults, 26 ms with these). A cluster started elsewhere (`--scheduler`) keeps its own settings;
+# docs/studies.md gives the environment variables for `dask worker`.
+CLUSTER_CONFIG = {
+    # the statistical profiler samples the stacks of the worker's threads every 10 ms
+    "distributed.worker.profile.enabled": False,
+    # the event-loop health check of every scheduler, nanny and worker: every 20 ms
+    "distributed.admin.tick.interval": "1s",
+    # CPU, memory, network and disk samples for the dashboard: every 0.5 s
+    "distributed.admin.system-monitor.interval": "5s",
+    # the memory-limit checks (pause, spill, terminate) of workers and nannies: every 0.1 s
+    "distributed.worker.memory.monitor-interval": "1s",
+}
+
+
 def local_cluster(n_workers: int | None = None):
+    """A LocalCluster of `n_workers` (default: one per core) single-threaded worker processes,
+    each under a nanny (which restarts a worker that dies), with CLUSTER_CONFIG (the nannies pass
+    it to their worker processes)."""
+    import dask
     from distributed import LocalCluster
 
-    return LocalCluster(n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1,
-                        processes=True, dashboard_address=None)
+    with dask.config.set(CLUSTER_CONFIG):
+        return LocalCluster(n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1,
+                            processes=True, dashboard_address=None)
 
 
 def run_study(study: Study, out: str | Path, scheduler: str | None = None, client=None,
