@@ -297,3 +297,42 @@ def test_default_fmu_is_the_packed_one(monkeypatch):
     assert spec.default_fmu() == Path("/x/t/fmu/InstrumentInTube.fmu")
     monkeypatch.delenv("CARGO_TARGET_DIR")
     assert spec.default_fmu() == ROOT / "target" / "fmu" / "InstrumentInTube.fmu"
+
+
+def test_reused_instance_runs_like_simulate_fmu(fmu_path):
+    """A thread's FMU instance is reused across cases (fmi2Reset): a case gives the same result
+    after other cases and after a failed one as in a fresh instance, and the communication loop
+    (case.simulate) gives what fmpy's simulate_fmu gives for the same inputs, bit for bit."""
+    from fmpy import simulate_fmu
+
+    s = spec.from_dict({
+        "fmu": {"path": str(fmu_path)},
+        "simulation": {"stop_time": 0.1, "step": 0.001, "t_min": 0.02},
+        "input": {"shape": "sine", "amplitude": 0.005, "frequency": 4.0},
+        "parameters": {"method": "list", "cases": [{"mu": 0.2}]},
+        "outputs": {"keep": ["F_in", "x_out"], "metrics": ["capstan_deviation", "backlash"]},
+    })
+    fmu, cfg = str(fmu_path), s.case_config()
+    unzipdir = case.unzipped(fmu)
+    case._drop_slave(unzipdir)  # a fresh instance in this thread
+    first = case.run_case(fmu, cfg, {"mu": 0.2})
+    assert case.run_case(fmu, cfg, {"mu": 0.4})["status"] == "ok"
+    bad = case.run_case(fmu, cfg, {"wire_diameter": 0.01})
+    assert bad["status"] == "failed" and "FMU:" in bad["message"], bad["message"]
+    again = case.run_case(fmu, cfg, {"mu": 0.2})
+    for r in (first, again):
+        assert r["status"] == "ok", r["message"]
+    for k in ("capstan_deviation_retract", "capstan_deviation_push", "backlash"):
+        assert again[k] == first[k], k
+    for k in ("F_in", "x_out"):
+        assert np.array_equal(again["series"][k], first["series"][k]), k
+    # simulate_fmu with the same inputs: sampled at the communication points, where its linear
+    # interpolation returns the samples themselves
+    t = first["series"]["time"]
+    u = np.zeros(t.size, dtype=[("time", float), ("x_in", float), ("theta_in", float)])
+    u["time"], u["x_in"] = t, first["series"]["x_in"]
+    r = simulate_fmu(unzipdir, fmi_type="CoSimulation", start_time=0.0, stop_time=0.1, output_interval=0.001,
+                     input=u, start_values={"input_interpolation": 2, "mu": 0.2}, output=["F_in", "x_out"])
+    assert np.array_equal(r["time"], t)
+    for k in ("F_in", "x_out"):
+        assert np.array_equal(r[k], first["series"][k]), k

@@ -136,13 +136,17 @@ def simulate(unzipdir: str, n: int, step: float, x_in: np.ndarray, theta_in: np.
 
     info = model_info(unzipdir)
     slave = _slave(unzipdir, info)
+    if slave.used:
+        try:
+            slave.fmu.reset()
+        except Exception:  # noqa: BLE001 - an instance that cannot reset is replaced
+            _drop_slave(unzipdir)
+            slave = _slave(unzipdir, info)
+    slave.used = True
     slave.messages = messages
     fmu = slave.fmu
     done = False
     try:
-        if slave.used:
-            fmu.reset()
-        slave.used = True
         stop = n * step
         fmu.setupExperiment(tolerance=info.tolerance, startTime=0.0, stopTime=stop)
         rest = apply_start_values(fmu, info.md, start_values, settable=settable_in_instantiated)
