@@ -41,7 +41,8 @@ def _write_atomic(table: pa.Table, path: Path) -> None:
     os.replace(tmp, path)
 
 
-def write_case(out: Path, study: Study, index: int, case: dict, result: dict) -> None:
+def write_case(out: Path, study: Study, index: int, case: dict, result: dict) -> dict:
+    """Writes the case's row (and its series) to its files; returns the row."""
     row = {"case_id": study.case_id(case), "case_index": index}
     row.update(case)
     for k, v in result.items():
@@ -51,6 +52,7 @@ def write_case(out: Path, study: Study, index: int, case: dict, result: dict) ->
     if series:
         _write_atomic(pa.table(series), out / "series" / f"{row['case_id']}.parquet")
     _write_atomic(pa.Table.from_pylist([row]), case_file(out, row["case_id"]))
+    return row
 
 
 class Progress:
@@ -129,6 +131,7 @@ def run_study(study: Study, out: str | Path, scheduler: str | None = None, clien
         todo.append((i, c))
     skipped = len(study.cases) - len(todo)
     failed = 0
+    rows: dict[str, dict] = {}  # the rows written by this run, by case id (gather reads the others)
     own_cluster = own_client = None
     if todo:
         if client is None:
@@ -154,7 +157,8 @@ def run_study(study: Study, out: str | Path, scheduler: str | None = None, clien
                 except Exception as e:  # noqa: BLE001 - e.g. the task failed on every worker
                     res = {"status": "failed", "message": f"task lost: {type(e).__name__}: {e}",
                            "wall_time": float("nan"), "cpu_time": float("nan"), "pid": -1}
-                write_case(out, study, i, c, res)
+                row = write_case(out, study, i, c, res)
+                rows[row["case_id"]] = row
                 done += 1
                 failed += res["status"] != "ok"
                 if bar:
@@ -166,7 +170,7 @@ def run_study(study: Study, out: str | Path, scheduler: str | None = None, clien
                 own_client.close()
             if own_cluster is not None:
                 own_cluster.close()
-    table = gather(study, out)
+    table = gather(study, out, rows)
     if plots:
         from .plots import plot_study
 
@@ -176,12 +180,18 @@ def run_study(study: Study, out: str | Path, scheduler: str | None = None, clien
             "wall_time": time.perf_counter() - t0}
 
 
-def gather(study: Study, out: Path) -> pa.Table:
+def gather(study: Study, out: Path, known: dict[str, dict] | None = None) -> pa.Table:
     """DIR/results.parquet from the case files of the study: one row per case of the study (a
-    case file of another study in DIR is not taken), in the study's order."""
+    case file of another study in DIR is not taken), in the study's order. `known` holds rows
+    just written (by case id): those are not read back."""
+    known = known or {}
     rows = []
     for i, c in enumerate(study.cases):
-        f = case_file(out, study.case_id(c))
+        cid = study.case_id(c)
+        if cid in known:
+            rows.append(known[cid])
+            continue
+        f = case_file(out, cid)
         if f.exists():
             rows.append(pq.read_table(f).to_pylist()[0])
     cols: list[str] = list(FIXED_COLUMNS) + list(study.params)

@@ -137,13 +137,12 @@ def main() -> int:
           f"{cpu_client * 1e3:.1f} ms in the client's process (client, scheduler, nannies, Parquet files): "
           f"{(cpu_workers + cpu_client) * 1e3:.1f} ms (the sequential loop: "
           f"{(cpu_seq_proc - cpu_seq) / a.cases * 1e3:.1f} ms beyond the cases)")
-    # What the CPU times allow: the study's cases and everything beside them on the workers' cores,
-    # against the sequential loop's CPU (an upper bound of the speed-up; equal to it when nothing
-    # else runs and the cores are never idle).
-    bound = a.workers * cpu_seq_proc / (cpu_par + (cpu_workers + cpu_client) * a.cases)
-    print(f"CPU-time bound of the speed-up on {a.workers} otherwise idle cores: {bound:.2f}x "
-          f"(the sequential CPU over the study's CPU per core; a case's CPU in a worker "
-          f"{cpu_par / a.cases * 1e3:.0f} ms, sequentially {cpu_seq / a.cases * 1e3:.0f} ms)")
+    # What the CPU times allow: the cases' share of the study's CPU time. With the workers' cores
+    # entirely the study's and never idle, and a case costing the same CPU in a worker as in the
+    # loop, the speed-up is the workers times that share (an upper bound, independent of the load).
+    share = cpu_par / (cpu_par + (cpu_workers + cpu_client) * a.cases)
+    print(f"the cases' share of the study's CPU time: {share * 100:.1f} %, which caps the speed-up on "
+          f"{a.workers} otherwise idle cores at {a.workers * share:.2f}x")
     ok = speedup >= a.target
     print(f"target speed-up >= {a.target}: {'met' if ok else 'NOT met'}")
     return 0 if ok else 1
