@@ -8,9 +8,9 @@ were running. At the end the case files of the study are gathered into `DIR/resu
 row per case, in the study's order) and the plots are drawn next to it.
 
 Without a scheduler address the study runs on an embedded `LocalCluster` with one single-threaded
-worker process per core, with the Dask settings of `CLUSTER_CONFIG`. A worker that dies (killed, out of memory) loses its running case to the
-scheduler, which runs it again on another worker; as results are keyed by case id, a case is
-written once whatever the number of attempts.
+worker process per core, with the Dask settings of `CLUSTER_CONFIG`. A worker that dies (killed,
+out of memory) loses its running case to the scheduler, which runs it again on another worker; as
+results are keyed by case id, a case is written once whatever the number of attempts.
 """
 
 from __future__ import annotations
@@ -81,9 +81,9 @@ class Progress:
 
 # Dask settings of the embedded cluster. A case runs for a fraction of a second or more in a
 # single-threaded worker process with a core of its own; Dask's defaults, made for many short tasks
-# and for the dashboard, keep every process waking up and cost CPU time the cases would have (on the
-# 2-core benchmark of docs/benchmarks.md: 74 ms of CPU per case of 0.24 s beside the cases with the
-# defaults, 26 ms with these). A cluster started elsewhere (`--scheduler`) keeps its own settings;
+# and for the dashboard, keep every process waking up and cost CPU time the cases would have
+# (docs/benchmarks.md, "Parameter studies on Dask": on 2 cores, 74 ms of CPU per case of 0.24 s
+# beside the cases with the defaults, 26 ms with these). A cluster started elsewhere (`--scheduler`) keeps its own settings;
 # docs/studies.md gives the environment variables for `dask worker`.
 CLUSTER_CONFIG = {
     # the statistical profiler samples the stacks of the worker's threads every 10 ms
