@@ -8,6 +8,9 @@ N cases of the default scene (x_in = 20 mm sin(2 pi 1 Hz t), the README's run, s
 2. as a study on a LocalCluster of --workers single-threaded worker processes
    (`run_study`, results written per case, the table and no plots).
 
+Both are timed warm: the loop after one untimed case in this process, the study after one untimed
+case in each worker (counted in the cluster's start-up).
+
 It prints a Markdown table: wall times, the speed-up (sequential / study, with and without the
 cluster's start-up), and the overhead per case, twice: in wall time (the study's wall time times
 the workers, less the time the cases spent in `run_case`, divided by N: what a case costs beyond
@@ -69,7 +72,7 @@ def main() -> int:
     print(f"FMU {fmu}; {a.cases} cases of {a.duration} s, step {a.step} s; {os.cpu_count()} cores, "
           f"load average {os.getloadavg()[0]:.2f} at the start", file=sys.stderr)
 
-    run_case(fmu, cfg, study.cases[0])  # extract the FMU, load the library once
+    run_case(fmu, cfg, study.cases[0])  # warm-up: extract the FMU, load the library once
     loads = [os.getloadavg()[0]]
     t0, c0 = time.perf_counter(), time.process_time()
     seq = [run_case(fmu, cfg, c) for c in study.cases]
@@ -91,6 +94,9 @@ def main() -> int:
         cluster = local_cluster(a.workers)
         client = Client(cluster)
         client.wait_for_workers(a.workers)
+        # the same warm-up as the loop's: one case in each worker (imports, the FMU's extraction
+        # check, the model description, the library and the instance), untimed like the loop's
+        client.run(run_case, fmu, cfg, study.cases[0])
         t_start = time.perf_counter() - t0
         me = psutil.Process()
         workers = [psutil.Process(p) for p in client.run(os.getpid).values()]
