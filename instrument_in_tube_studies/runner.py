@@ -8,9 +8,9 @@ were running. At the end the case files of the study are gathered into `DIR/resu
 row per case, in the study's order) and the plots are drawn next to it.
 
 Without a scheduler address the study runs on an embedded `LocalCluster` with one single-threaded
-worker process per core. A worker that dies (killed, out of memory) loses its running case to the
-scheduler, which runs it again on another worker; as results are keyed by case id, a case is
-written once whatever the number of attempts.
+worker process per core, with the Dask settings of `CLUSTER_CONFIG`. A worker that dies (killed,
+out of memory) loses its running case to the scheduler, which runs it again on another worker; as
+results are keyed by case id, a case is written once whatever the number of attempts.
 """
 
 from __future__ import annotations
@@ -41,7 +41,8 @@ def _write_atomic(table: pa.Table, path: Path) -> None:
     os.replace(tmp, path)
 
 
-def write_case(out: Path, study: Study, index: int, case: dict, result: dict) -> None:
+def write_case(out: Path, study: Study, index: int, case: dict, result: dict) -> dict:
+    """Writes the case's row (and its series) to its files; returns the row."""
     row = {"case_id": study.case_id(case), "case_index": index}
     row.update(case)
     for k, v in result.items():
@@ -51,6 +52,7 @@ def write_case(out: Path, study: Study, index: int, case: dict, result: dict) ->
     if series:
         _write_atomic(pa.table(series), out / "series" / f"{row['case_id']}.parquet")
     _write_atomic(pa.Table.from_pylist([row]), case_file(out, row["case_id"]))
+    return row
 
 
 class Progress:
@@ -77,11 +79,34 @@ class Progress:
         self.stream.flush()
 
 
+# Dask settings of the embedded cluster. A case runs for a fraction of a second or more in a
+# single-threaded worker process with a core of its own; Dask's defaults, made for many short tasks
+# and for the dashboard, keep every process waking up and cost CPU time the cases would have
+# (docs/benchmarks.md, "Parameter studies on Dask": on 2 cores, 74 ms of CPU per case of 0.24 s
+# beside the cases with the defaults, 26 ms with these). A cluster started elsewhere (`--scheduler`) keeps its own settings;
+# docs/studies.md gives the environment variables for `dask worker`.
+CLUSTER_CONFIG = {
+    # the statistical profiler samples the stacks of the worker's threads every 10 ms
+    "distributed.worker.profile.enabled": False,
+    # the event-loop health check of every scheduler, nanny and worker: every 20 ms
+    "distributed.admin.tick.interval": "1s",
+    # CPU, memory, network and disk samples for the dashboard: every 0.5 s
+    "distributed.admin.system-monitor.interval": "5s",
+    # the memory-limit checks (pause, spill, terminate) of workers and nannies: every 0.1 s
+    "distributed.worker.memory.monitor-interval": "1s",
+}
+
+
 def local_cluster(n_workers: int | None = None):
+    """A LocalCluster of `n_workers` (default: one per core) single-threaded worker processes,
+    each under a nanny (which restarts a worker that dies), with CLUSTER_CONFIG (the nannies pass
+    it to their worker processes)."""
+    import dask
     from distributed import LocalCluster
 
-    return LocalCluster(n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1,
-                        processes=True, dashboard_address=None)
+    with dask.config.set(CLUSTER_CONFIG):
+        return LocalCluster(n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1,
+                            processes=True, dashboard_address=None)
 
 
 def run_study(study: Study, out: str | Path, scheduler: str | None = None, client=None,
@@ -106,6 +131,7 @@ def run_study(study: Study, out: str | Path, scheduler: str | None = None, clien
         todo.append((i, c))
     skipped = len(study.cases) - len(todo)
     failed = 0
+    rows: dict[str, dict] = {}  # the rows written by this run, by case id (gather reads the others)
     own_cluster = own_client = None
     if todo:
         if client is None:
@@ -131,7 +157,8 @@ def run_study(study: Study, out: str | Path, scheduler: str | None = None, clien
                 except Exception as e:  # noqa: BLE001 - e.g. the task failed on every worker
                     res = {"status": "failed", "message": f"task lost: {type(e).__name__}: {e}",
                            "wall_time": float("nan"), "cpu_time": float("nan"), "pid": -1}
-                write_case(out, study, i, c, res)
+                row = write_case(out, study, i, c, res)
+                rows[row["case_id"]] = row
                 done += 1
                 failed += res["status"] != "ok"
                 if bar:
@@ -143,7 +170,7 @@ def run_study(study: Study, out: str | Path, scheduler: str | None = None, clien
                 own_client.close()
             if own_cluster is not None:
                 own_cluster.close()
-    table = gather(study, out)
+    table = gather(study, out, rows)
     if plots:
         from .plots import plot_study
 
@@ -153,12 +180,18 @@ def run_study(study: Study, out: str | Path, scheduler: str | None = None, clien
             "wall_time": time.perf_counter() - t0}
 
 
-def gather(study: Study, out: Path) -> pa.Table:
+def gather(study: Study, out: Path, known: dict[str, dict] | None = None) -> pa.Table:
     """DIR/results.parquet from the case files of the study: one row per case of the study (a
-    case file of another study in DIR is not taken), in the study's order."""
+    case file of another study in DIR is not taken), in the study's order. `known` holds rows
+    just written (by case id): those are not read back."""
+    known = known or {}
     rows = []
     for i, c in enumerate(study.cases):
-        f = case_file(out, study.case_id(c))
+        cid = study.case_id(c)
+        if cid in known:
+            rows.append(known[cid])
+            continue
+        f = case_file(out, cid)
         if f.exists():
             rows.append(pq.read_table(f).to_pylist()[0])
     cols: list[str] = list(FIXED_COLUMNS) + list(study.params)
