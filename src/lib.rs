@@ -17,6 +17,7 @@
 //! | time integration (implicit TR-BDF2, explicit RK3 reference) | [`integrator`] |
 //! | outputs (tip motion, forces, platform, load cells) | [`outputs`] |
 //! | the stand-alone simulation driver used by the CLI and the FMU | [`engine`] |
+//! | the reduced model of a tube of bends (thesis §6.2.2) | [`transfer_block`] |
 //!
 //! All quantities are SI (m, kg, s, N, rad) unless a doc comment says otherwise. The FMI boundary
 //! is [`fmi`]; the only `unsafe` code of the crate is there, each block with its `SAFETY` comment.
@@ -41,3 +42,4 @@ pub mod math;
 pub mod model;
 pub mod outputs;
 pub mod scene;
+pub mod transfer_block;

@@ -28,8 +28,9 @@
 //! * `binaries/linux64/InstrumentInTube.so`:
 //!   `<target>/x86_64-unknown-linux-gnu/release/libinstrument_in_tube.so` (portable) or
 //!   `<target>/release/libinstrument_in_tube.so` (`--native`);
-//! * `resources/`: every `scenes/*.json`, and `resources/default_scene.json`, a copy of
-//!   `scenes/ch4_translation.json`;
+//! * `resources/`: every `scenes/*.json`, `resources/default_scene.json`, a copy of
+//!   `scenes/ch4_translation.json`, and the transfer block's identification table
+//!   `resources/transfer_block_table.json` (from the repository's `resources/`);
 //! * `documentation/index.html`: what the FMU is, a first run, control use, the reductions, the
 //!   input convention, errors, the packed scenes, the variables, the sign conventions.
 
@@ -365,6 +366,11 @@ fn package(opts: &Options) -> Result<PathBuf, String> {
             .map_err(zerr)?;
         zip.write_all(bytes).map_err(ioerr)?;
     }
+    let table_name = instrument_in_tube::transfer_block::table::FILE_NAME;
+    let table = read(&manifest_dir.join("resources").join(table_name))?;
+    zip.start_file(format!("resources/{table_name}"), text)
+        .map_err(zerr)?;
+    zip.write_all(&table).map_err(ioerr)?;
     zip.add_directory("documentation/", text).map_err(zerr)?;
     zip.start_file("documentation/index.html", text)
         .map_err(zerr)?;

@@ -14,13 +14,14 @@
 
 use super::input_motion::{InputChannel, InputSegment, Interpolation, StepMotion};
 pub use super::states::ModelState;
-use super::variables::{self as vars, Param, Role, VarType, Variable, N_PARAMS};
+use super::variables::{self as vars, Indicator, Param, Role, VarType, Variable, N_PARAMS};
 use crate::codec::Frame;
 use crate::engine::{Simulation, Snapshot, SnapshotData};
 use crate::geometry::SegmentSpec;
 use crate::inputs::Profile;
 use crate::outputs::{Outputs, COLUMNS};
-use crate::scene::{Scene, Switch, TipSpringSpec};
+use crate::scene::{Scene, Switch, TipSpringSpec, ValidatedScene};
+use crate::transfer_block::{self, ChainState, TransferBlock};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -93,6 +94,8 @@ pub struct InstanceState {
     pub outputs: Outputs,
     pub setup: Setup,
     pub snapshot: Option<Snapshot>,
+    /// The transfer block's state (`model = transfer_block`).
+    pub block: Option<ChainState>,
 }
 
 /// A running FMU instance.
@@ -106,6 +109,11 @@ pub struct Instance {
     /// The input channels, indexed by [`InputId`](super::variables::InputId).
     pub inputs: [InputChannel; 2],
     pub sim: Option<Simulation>,
+    /// The reduced model, when `model = transfer_block` (then `sim` is None).
+    pub block: Option<TransferBlock>,
+    /// The scene's stability index β (the `stability_index` output; 0 before initialisation and
+    /// for a tube that is not made of lines and arcs).
+    pub stability_index: f64,
     pub outputs: Outputs,
     /// [`Outputs::values`] of `outputs`, in the order of `outputs::COLUMNS`.
     output_values: Vec<f64>,
@@ -126,6 +134,8 @@ impl Instance {
             time: 0.0,
             inputs: [InputChannel::default(); 2],
             sim: None,
+            block: None,
+            stability_index: 0.0,
             output_values: outputs.values(),
             outputs,
             last_successful_time: 0.0,
@@ -184,7 +194,7 @@ impl Instance {
             return err(format!("{} = {value} is not finite", var.name));
         }
         match var.role {
-            Role::Output | Role::SceneFile => {
+            Role::Output | Role::Indicator(_) | Role::SceneFile => {
                 err(format!("{} is an output and cannot be set", var.name))
             }
             Role::Param(p) => {
@@ -238,6 +248,7 @@ impl Instance {
         let v = match var.role {
             Role::Input(i) => self.inputs[i as usize].value,
             Role::Output => self.column_value(var)?,
+            Role::Indicator(i) => self.indicator(i),
             Role::Param(p) => self.setup.params[p as usize],
             Role::SceneFile => return err(format!("{} is not a Real", var.name)),
         };
@@ -270,6 +281,22 @@ impl Instance {
         Ok(())
     }
 
+    /// The value of an output that describes the model.
+    fn indicator(&self, i: Indicator) -> f64 {
+        match i {
+            Indicator::WhipFlag => {
+                let whipped = self.block.as_ref().is_some_and(|b| b.state.whipped);
+                f64::from(u8::from(whipped))
+            }
+            Indicator::StabilityIndex => self.stability_index,
+        }
+    }
+
+    /// Whether `model = transfer_block`.
+    fn uses_block(&self) -> bool {
+        self.param(Param::Model) as i32 == vars::MODEL_TRANSFER_BLOCK
+    }
+
     /// A parameter's current value.
     fn param(&self, p: Param) -> f64 {
         self.setup.params[p as usize]
@@ -288,10 +315,11 @@ impl Instance {
         let var = vars::by_vr(vr)
             .filter(|v| matches!(v.var_type, VarType::Integer | VarType::Enumeration(_)))
             .ok_or_else(|| Failure::Error(format!("unknown Integer value reference {vr}")))?;
-        if let Role::Param(p) = var.role {
-            return Ok(self.param(p) as i32);
-        }
-        let v = self.column_value(var)?;
+        let v = match var.role {
+            Role::Param(p) => return Ok(self.param(p) as i32),
+            Role::Indicator(i) => self.indicator(i),
+            _ => self.column_value(var)?,
+        };
         if !(v.is_finite() && v.abs() <= i32::MAX as f64) {
             return err(format!("{} = {v} is not an fmi2Integer", var.name));
         }
@@ -344,6 +372,17 @@ impl Instance {
             .validate()
             .map_err(|e| Failure::Error(format!("scene: {e}")))?;
         let start = self.setup.start_time;
+        // The stability index is the block's, for both models (0 where no block can be made).
+        let block = TransferBlock::from_scene(&valid, &self.corrections(&valid));
+        let beta = block.as_ref().map_or(0.0, |b| b.stability_index());
+        if self.uses_block() {
+            let block = block.map_err(Failure::Error)?;
+            let outputs = block.outputs(start).map_err(Failure::Error)?;
+            self.begin(outputs, beta);
+            self.block = Some(block);
+            self.sim = None;
+            return Ok(());
+        }
         let motion = Box::new(StepMotion {
             translation: InputSegment::hold(0.0, 0.0),
             rotation: InputSegment::hold(0.0, 0.0),
@@ -354,21 +393,49 @@ impl Instance {
             Simulation::with_motion(&valid, motion)
         };
         let mut sim = sim.map_err(|e| Failure::Error(e.to_string()))?;
-        let mut outputs = sim.outputs().map_err(|e| Failure::Error(e.to_string()))?;
+        let outputs = sim.outputs().map_err(|e| Failure::Error(e.to_string()))?;
+        self.begin(outputs, beta);
+        self.sim = Some(sim);
+        self.block = None;
+        Ok(())
+    }
+
+    /// The instance at the start time with the model's first outputs and stability index `beta`.
+    fn begin(&mut self, mut outputs: Outputs, beta: f64) {
+        let start = self.setup.start_time;
         outputs.time = start;
         self.time = start;
         self.set_outputs(outputs);
         for ch in &mut self.inputs {
             ch.start(start);
         }
-        self.sim = Some(sim);
+        self.stability_index = beta;
         self.last_successful_time = start;
-        Ok(())
+    }
+
+    /// The identified corrections of each bend of the scene, from the table in `resources/`
+    /// (compiled in when the master gives no resources folder).
+    fn corrections(&self, scene: &ValidatedScene) -> Vec<transfer_block::Corrections> {
+        let table = self
+            .resources
+            .as_ref()
+            .map(|r| r.join(transfer_block::table::FILE_NAME))
+            .filter(|p| p.exists())
+            .and_then(|p| transfer_block::table::Table::from_file(&p).ok())
+            .unwrap_or_else(transfer_block::table::Table::built_in);
+        table.corrections_for(scene)
     }
 
     /// Which stepper runs and, for `quasi_static = auto` with a declared bandwidth, the numbers
     /// of the criterion (logged at fmi2ExitInitializationMode).
     pub fn mode_summary(&self) -> String {
+        if let Some(b) = &self.block {
+            return format!(
+                "model transfer_block: a chain of {} bend block(s), quasi-static, stability index {:.3}",
+                b.chain.blocks.len(),
+                b.stability_index()
+            );
+        }
         let Some(sim) = &self.sim else {
             return "not initialised".into();
         };
@@ -478,6 +545,38 @@ impl Instance {
             ));
         }
         let (mode, tau) = (self.interpolation(), self.param(Param::InputSmoothing));
+        if let Some(block) = self.block.as_mut() {
+            let (t0, t1) = (self.time, self.time + h);
+            let [x, theta] = &self.inputs;
+            let motion = StepMotion {
+                translation: x.segment(t0, h, mode, tau),
+                rotation: theta.segment(t0, h, mode, tau),
+            };
+            let input = |s: f64| {
+                (
+                    motion.translation.sample(t0 + s).position,
+                    motion.rotation.sample(t0 + s).position,
+                )
+            };
+            // A failed step leaves the block exactly at the start of the step.
+            let result = block
+                .step(h, t1, input)
+                .map_err(|e| format!("step from t = {t0} s to {t1} s failed: {e}"));
+            let out = match result {
+                Ok(o) => o,
+                Err(m) => {
+                    self.last_discard = Some(m.clone());
+                    return Err(Failure::Discard(m));
+                }
+            };
+            self.set_outputs(out);
+            self.inputs[0].advance(&motion.translation, t1);
+            self.inputs[1].advance(&motion.rotation, t1);
+            self.time = t1;
+            self.last_successful_time = t1;
+            self.last_discard = None;
+            return Ok(());
+        }
         let Some(sim) = self.sim.as_mut() else {
             return Err(Failure::Fatal(
                 "no simulation (instance not initialised)".into(),
@@ -536,7 +635,32 @@ impl Instance {
             outputs: self.outputs,
             setup: self.setup.clone(),
             snapshot: self.sim.as_ref().map(|s| s.snapshot()),
+            block: self.block.as_ref().map(|b| b.state.clone()),
         }
+    }
+
+    /// An instance of `setup` initialised aside (a failure leaves this one as it was), for
+    /// restoring a state whose `what` ("simulation", "transfer block") cannot go into this one.
+    fn rebuilt(&self, setup: &Setup, what: &str) -> FmiResult<Instance> {
+        let mut fresh = Instance::new(self.name.clone(), self.resources.clone());
+        fresh.setup = setup.clone();
+        fresh.initialize().map_err(|e| {
+            Failure::Error(format!(
+                "the state's {what} cannot be rebuilt here: {}",
+                e.message()
+            ))
+        })?;
+        Ok(fresh)
+    }
+
+    /// The state machine, time, inputs and outputs of a restored state.
+    fn adopt(&mut self, st: &InstanceState) {
+        self.model_state = st.model_state;
+        self.time = st.time;
+        self.last_successful_time = st.last_successful_time;
+        self.inputs = st.inputs;
+        self.set_outputs(st.outputs);
+        self.last_discard = None;
     }
 
     /// fmi2SetFMUstate. A state that holds a simulation is restored into this instance's
@@ -544,6 +668,36 @@ impl Instance {
     /// parameters) the simulation of the saved setup is built first, from this instance's
     /// resources, and the snapshot restored into it.
     pub fn restore(&mut self, st: &InstanceState) -> FmiResult {
+        if let Some(bs) = &st.block {
+            let same_setup = self.setup == st.setup;
+            let mut beta = self.stability_index;
+            let mut block = match self.block.clone() {
+                Some(b) if same_setup => b,
+                _ => {
+                    let mut fresh = self.rebuilt(&st.setup, "transfer block")?;
+                    beta = fresh.stability_index;
+                    fresh.block.take().ok_or_else(|| {
+                        Failure::Error(
+                            "the state's setup does not select model transfer_block".into(),
+                        )
+                    })?
+                }
+            };
+            if bs.sigma.len() != block.chain.element_count() {
+                return err(format!(
+                    "the state's transfer block has {} friction elements, this one {}",
+                    bs.sigma.len(),
+                    block.chain.element_count()
+                ));
+            }
+            block.state = bs.clone();
+            self.stability_index = beta;
+            self.setup = st.setup.clone();
+            self.block = Some(block);
+            self.sim = None;
+            self.adopt(st);
+            return Ok(());
+        }
         match &st.snapshot {
             Some(snap) => {
                 let same_setup = self.setup == st.setup;
@@ -552,34 +706,26 @@ impl Instance {
                         .restore(snap)
                         .map_err(|e| Failure::Error(e.to_string()))?,
                     _ => {
-                        // Built aside, so that a failure leaves this instance as it was.
-                        let mut fresh = Instance::new(self.name.clone(), self.resources.clone());
-                        fresh.setup = st.setup.clone();
-                        fresh.initialize().map_err(|e| {
-                            Failure::Error(format!(
-                                "the state's simulation cannot be rebuilt here: {}",
-                                e.message()
-                            ))
+                        let mut fresh = self.rebuilt(&st.setup, "simulation")?;
+                        let mut sim = fresh.sim.take().ok_or_else(|| {
+                            Failure::Error("the state's setup selects model transfer_block".into())
                         })?;
-                        let mut sim = fresh.sim.take().expect("initialised above");
                         sim.restore(snap)
                             .map_err(|e| Failure::Error(e.to_string()))?;
+                        self.stability_index = fresh.stability_index;
                         self.setup = st.setup.clone();
                         self.sim = Some(sim);
+                        self.block = None;
                     }
                 }
             }
             None => {
                 self.setup = st.setup.clone();
                 self.sim = None;
+                self.block = None;
             }
         }
-        self.model_state = st.model_state;
-        self.time = st.time;
-        self.last_successful_time = st.last_successful_time;
-        self.inputs = st.inputs;
-        self.set_outputs(st.outputs);
-        self.last_discard = None;
+        self.adopt(st);
         Ok(())
     }
 }
@@ -663,14 +809,14 @@ fn apply_param(scene: &mut Scene, p: Param, v: f64) -> Result<(), &'static str> 
             } = switch;
         }
         // Read by the instance itself, not by the scene.
-        InputInterpolation | InputSmoothing | InputBandwidth | InputSpeed => {}
+        InputInterpolation | InputSmoothing | InputBandwidth | InputSpeed | Model => {}
     }
     Ok(())
 }
 
 const STATE_MAGIC: &[u8; 4] = b"IITF";
 /// Version of the serialized FMU state layout (the `StateData` struct of this module).
-pub const STATE_VERSION: u32 = 4;
+pub const STATE_VERSION: u32 = 5;
 
 /// The framing of the serialized FMU state (`src/codec.rs`).
 const STATE_FRAME: Frame = Frame {
@@ -691,6 +837,7 @@ struct StateData {
     outputs: Vec<f64>,
     setup: Setup,
     snapshot: Option<SnapshotData>,
+    block: Option<ChainState>,
 }
 
 impl InstanceState {
@@ -704,6 +851,7 @@ impl InstanceState {
             outputs: self.outputs.values(),
             setup: self.setup.clone(),
             snapshot: self.snapshot.as_ref().map(SnapshotData::from),
+            block: self.block.clone(),
         })
     }
 
@@ -729,6 +877,7 @@ impl InstanceState {
             .chain(s.params.iter().copied())
             .chain(d.outputs.iter().copied())
             .chain(channel_values)
+            .chain(d.block.iter().flat_map(|b| b.values()))
             .all(f64::is_finite);
         if !finite {
             return Err("serialized FMU state holds a non-finite value".into());
@@ -741,7 +890,14 @@ impl InstanceState {
             )
         })?;
         let snapshot = d.snapshot.map(Snapshot::try_from).transpose()?;
+        if let Some(b) = &d.block {
+            b.check()?;
+        }
+        if snapshot.is_some() && d.block.is_some() {
+            return Err("serialized FMU state holds both a simulation and a transfer block".into());
+        }
         if snapshot.is_none()
+            && d.block.is_none()
             && !matches!(
                 d.model_state,
                 ModelState::Instantiated | ModelState::InitializationMode | ModelState::Error
@@ -760,6 +916,7 @@ impl InstanceState {
             outputs,
             setup: d.setup,
             snapshot,
+            block: d.block,
         })
     }
 }

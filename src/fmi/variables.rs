@@ -78,8 +78,23 @@ pub const INTERPOLATION_HOLD: i32 = 1;
 /// Value of the `extrapolate` item of [`INPUT_INTERPOLATION`].
 pub const INTERPOLATION_EXTRAPOLATE: i32 = 2;
 
+/// Which model the FMU runs (`src/transfer_block/` for the reduced one).
+pub static MODEL: EnumType = EnumType {
+    name: "Model",
+    description: "The model behind the variables: the full beam model, or the transfer block identified from it",
+    items: &[
+        ("full", "The flexible multibody model of the wire in the tube"),
+        ("transfer_block", "The reduced model of a tube of bends, a chain of capstan blocks with presliding friction and compliance (docs/transfer_block.md)"),
+    ],
+};
+
+/// Value of the `full` item of [`MODEL`].
+pub const MODEL_FULL: i32 = 1;
+/// Value of the `transfer_block` item of [`MODEL`].
+pub const MODEL_TRANSFER_BLOCK: i32 = 2;
+
 /// Every Enumeration type, in `TypeDefinitions` order.
-pub const ENUM_TYPES: &[&EnumType] = &[&FIDELITY, &INPUT_INTERPOLATION];
+pub const ENUM_TYPES: &[&EnumType] = &[&FIDELITY, &INPUT_INTERPOLATION, &MODEL];
 
 /// FMI causality.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -141,11 +156,23 @@ pub enum Param {
     InputBandwidth,
     /// Declared peak translation speed \[m/s\] (the quasi-static `auto` criterion).
     InputSpeed,
+    /// Which model runs (Enumeration [`MODEL`]).
+    Model,
 }
 
 /// Number of parameters but the scene file ([`Param`] variants; an Enumeration's value is held
 /// as a float).
-pub const N_PARAMS: usize = Param::InputSpeed as usize + 1;
+pub const N_PARAMS: usize = Param::Model as usize + 1;
+
+/// Outputs that are no column of `outputs::COLUMNS`: they describe the model, not the wire.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Indicator {
+    /// 1 from the step on where the transfer block's torsional equilibrium folded (the full model
+    /// would whip there); always 0 with the full model, which simulates the whip itself.
+    WhipFlag,
+    /// The stability index β of the scene (docs/VALIDATION.md, *Whipping*).
+    StabilityIndex,
+}
 
 /// What a variable is bound to inside the FMU.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -158,6 +185,8 @@ pub enum Role {
     Param(Param),
     /// The `scene_file` String parameter.
     SceneFile,
+    /// An output that describes the model ([`Indicator`]).
+    Indicator(Indicator),
 }
 
 impl Role {
@@ -165,7 +194,7 @@ impl Role {
     pub const fn causality(self) -> Causality {
         match self {
             Role::Input(_) => Causality::Input,
-            Role::Output => Causality::Output,
+            Role::Output | Role::Indicator(_) => Causality::Output,
             Role::Param(_) | Role::SceneFile => Causality::Parameter,
         }
     }
@@ -230,6 +259,8 @@ pub const VR_MAX_CONTACT_FORCE: u32 = 38;
 pub const VR_MAX_BENDING_STRESS: u32 = 39;
 pub const VR_FRICTION_ENERGY: u32 = 40;
 pub const VR_CONTACT_COUNT: u32 = 41;
+pub const VR_WHIP_FLAG: u32 = 42;
+pub const VR_STABILITY_INDEX: u32 = 43;
 // Parameters.
 pub const VR_MU: u32 = 100;
 pub const VR_C_V: u32 = 101;
@@ -264,6 +295,7 @@ pub const VR_INPUT_INTERPOLATION: u32 = 134;
 pub const VR_INPUT_SMOOTHING: u32 = 135;
 pub const VR_INPUT_BANDWIDTH: u32 = 136;
 pub const VR_INPUT_SPEED: u32 = 137;
+pub const VR_MODEL: u32 = 138;
 pub const VR_SCENE_FILE: u32 = 200;
 
 const fn enumeration(
@@ -322,6 +354,8 @@ pub const VARIABLES: &[Variable] = &[
     real("max_contact_force", VR_MAX_CONTACT_FORCE, Role::Output, "N", 0.0, "Largest contact force at one integration point"),
     real("max_bending_stress", VR_MAX_BENDING_STRESS, Role::Output, "Pa", 0.0, "Largest bending stress in the wire"),
     real("friction_energy", VR_FRICTION_ENERGY, Role::Output, "J", 0.0, "Energy dissipated by friction since t = 0"),
+    Variable { name: "whip_flag", vr: VR_WHIP_FLAG, var_type: VarType::Integer, causality: Causality::Output, role: Role::Indicator(Indicator::WhipFlag), unit: "", start: 0.0, description: "model transfer_block: 1 from the step on where the tip's torsional equilibrium folded, i.e. where the full model would whip (its outputs are then no prediction); 0 otherwise and with the full model" },
+    real("stability_index", VR_STABILITY_INDEX, Role::Indicator(Indicator::StabilityIndex), "1", 0.0, "Stability index beta = (2 T_p + T_c)/k_t of the tip's torsion: whipping is possible only for beta > 1 (anisotropy and pre-curvature torques over the torsional stiffness)"),
     Variable { name: "scene_file", vr: VR_SCENE_FILE, var_type: VarType::String, causality: Causality::Parameter, role: Role::SceneFile, unit: "", start: 0.0, description: "Scene file (JSON); empty: the default scene in resources/, a relative path is looked up in resources/" },
     real("mu", VR_MU, Role::Param(Param::Mu), "1", 0.2, "Coefficient of friction (Eq. 4.17)"),
     real("c_v", VR_C_V, Role::Param(Param::CV), "s/m", 1.0e3, "Velocity coefficient of the friction law (Eq. 4.17)"),
@@ -356,6 +390,7 @@ pub const VARIABLES: &[Variable] = &[
     real("input_smoothing", VR_INPUT_SMOOTHING, Role::Param(Param::InputSmoothing), "s", 1.0e-3, "Shortest time constant of the critically damped blend that joins the proximal path to a new input value (> 0; the blend uses max(input_smoothing, h) for a value set before a step of h): no force spike from a jump or a tiny step"),
     real("input_bandwidth", VR_INPUT_BANDWIDTH, Role::Param(Param::InputBandwidth), "Hz", 0.0, "Highest frequency the master's inputs will contain (0: not declared, quasi_static auto means dynamic)"),
     real("input_speed", VR_INPUT_SPEED, Role::Param(Param::InputSpeed), "m/s", 0.0, "Peak translation speed the master's x_in will have (for the quasi-static auto criterion's inertia test)"),
+    enumeration("model", VR_MODEL, Param::Model, &MODEL, MODEL_FULL, "Which model runs: full (the beam model) or transfer_block (the reduced model of a tube of lines and arcs, identified from the full model; docs/transfer_block.md)"),
 ];
 
 /// The variable with value reference `vr`, if any.

@@ -1,0 +1,132 @@
+"""The transfer block (`model = transfer_block`) through fmpy, like the full model's checks: the
+`model` Enumeration in the validated model description, a run against the full model on the
+default scene, rollback with fmi2GetFMUstate/fmi2SetFMUstate and a serialized state set into a
+fresh instance (bit for bit), and bad parameters as error statuses with the reason, the host
+surviving."""
+
+import math
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from conftest import steady_sliding
+
+BLOCK = 2  # the `transfer_block` item of the Enumeration Model
+
+
+def test_model_is_an_enumeration_with_full_as_default(model_description):
+    md = model_description
+    v = next(v for v in md.modelVariables if v.name == "model")
+    assert v.type == "Enumeration" and v.causality == "parameter" and v.start == "1"
+    t = next(t for t in md.typeDefinitions if t.name == v.declaredType.name)
+    assert [i.name for i in t.items] == ["full", "transfer_block"]
+    names = {v.name for v in md.modelVariables if v.causality == "output"}
+    assert {"whip_flag", "stability_index"} <= names
+
+
+def test_block_matches_the_full_model_on_the_default_scene(simulate):
+    full = simulate(0.02, 1.0, 2.0, 1e-3, start_values={"quasi_static": 2})
+    block = simulate(0.02, 1.0, 2.0, 1e-3, start_values={"model": BLOCK})
+    t = block["time"]
+    m = t > 0.5
+    rms = math.sqrt(np.mean((block["F_in"][m] - full["F_in"][m]) ** 2) / np.mean(full["F_in"][m] ** 2))
+    dx = math.sqrt(np.mean((block["x_out"][m] - full["x_out"][m]) ** 2))
+    assert rms < 0.03, f"F_in RMS {100 * rms:.2f} %"
+    assert dx < 1e-4, f"x_out RMS {dx} m"
+    # The capstan in steady sliding (README: +0.3026 retracting, -0.3065 pushing for the full model).
+    s, v = steady_sliding(t, 0.02, 1.0)
+    ln = np.log(block["F_in"] / block["F_out"])
+    for sign in (+1, -1):
+        sel = s & (np.sign(-v) == sign)
+        assert abs(np.mean(ln[sel]) - sign * 0.2 * math.pi / 2) < 0.1 * 0.2 * math.pi / 2
+    for name in block.dtype.names:
+        assert np.all(np.isfinite(block[name])), name
+
+
+def _slave(unzipdir, md, name="tb"):
+    from fmpy.fmi2 import FMU2Slave
+
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier=md.coSimulation.modelIdentifier,
+                    instanceName=name)
+    fmu.instantiate()
+    return fmu
+
+
+def test_rollback_and_a_serialized_state_continue_bit_for_bit(unzipdir, model_description):
+    md = model_description
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = _slave(unzipdir, md)
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setInteger([vr["model"]], [BLOCK])
+    fmu.exitInitializationMode()
+    h = 1e-3
+
+    def run(f, k0, n):
+        out = []
+        for k in range(k0, k0 + n):
+            t = k * h
+            f.setReal([vr["x_in"], vr["theta_in"]], [0.01 * math.sin(2 * math.pi * t), 4.0 * t])
+            f.doStep(t, h)
+            out.append(f.getReal([vr["F_in"], vr["M_in"], vr["x_out"], vr["theta_out"]]))
+        return out
+
+    run(fmu, 0, 300)
+    state = fmu.getFMUstate()
+    data = fmu.serializeFMUstate(state)
+    first = run(fmu, 300, 200)
+    fmu.setFMUstate(state)
+    assert run(fmu, 300, 200) == first
+    other = _slave(unzipdir, md, "fresh")
+    other.setFMUstate(other.deSerializeFMUstate(data))
+    assert other.getInteger([vr["model"]]) == [BLOCK]
+    assert run(other, 300, 200) == first
+    for f in (fmu, other):
+        f.terminate()
+        f.freeInstance()
+
+
+CHILD = textwrap.dedent(
+    """
+    import sys
+    from fmpy import simulate_fmu
+
+    messages = []
+
+    def logger(env, instance, status, category, message):
+        messages.append(message.decode(errors="replace") if message else "")
+
+    start = {"model": 2}
+    key, value = sys.argv[2], sys.argv[3]
+    start[key] = value if key == "scene_file" else float(value)
+    try:
+        simulate_fmu(sys.argv[1], stop_time=0.01, output_interval=1e-3, start_values=start,
+                     logger=logger, debug_logging=True)
+        print("NO-ERROR")
+    except Exception as e:
+        print("RAISED", type(e).__name__, e)
+    for m in messages:
+        print("LOG", m)
+    """
+)
+
+
+@pytest.mark.parametrize(
+    "key, value, needle",
+    [
+        ("mu", "-0.1", "mu"),
+        ("model", "3", "is not an item of Model"),
+        ("scene_file", "ch2_insertion_bezier.json", "needs a tube of lines and arcs"),
+        ("scene_file", "free_wire_gravity.json", "needs a tube"),
+    ],
+)
+def test_bad_parameters_are_errors_with_the_reason(unzipdir, key, value, needle):
+    proc = subprocess.run([sys.executable, "-c", CHILD, unzipdir, key, value], capture_output=True, text=True,
+                          timeout=120)
+    out = proc.stdout
+    assert proc.returncode == 0, f"the host process died ({proc.returncode}):\n{out}\n{proc.stderr}"
+    assert "RAISED" in out and "NO-ERROR" not in out, out
+    assert any(needle in line for line in out.splitlines() if line.startswith("LOG")), out
