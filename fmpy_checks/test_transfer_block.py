@@ -130,3 +130,47 @@ def test_bad_parameters_are_errors_with_the_reason(unzipdir, key, value, needle)
     assert proc.returncode == 0, f"the host process died ({proc.returncode}):\n{out}\n{proc.stderr}"
     assert "RAISED" in out and "NO-ERROR" not in out, out
     assert any(needle in line for line in out.splitlines() if line.startswith("LOG")), out
+
+
+def test_identification_studies_pass_the_model_as_an_enumeration(fmu_path, monkeypatch):
+    """The studies' `fmu.start_values` keep an Enumeration (model, quasi_static) an integer for
+    fmi2SetInteger; a Real stays a float."""
+    from conftest import ROOT
+    from instrument_in_tube_studies.spec import load
+
+    monkeypatch.setenv("INSTRUMENT_IN_TUBE_FMU", str(fmu_path))
+    block = load(ROOT / "studies" / "transfer_block_heldout_translation_block.toml")
+    full = load(ROOT / "studies" / "transfer_block_heldout_translation_full.toml")
+    assert block.start_values == {"model": 2} and isinstance(block.start_values["model"], int)
+    assert full.start_values == {"quasi_static": 2} and isinstance(full.start_values["quasi_static"], int)
+    assert block.cases == full.cases  # the same hypercube: the cases pair
+
+
+def test_the_fit_recovers_a_known_capstan(tmp_path):
+    """scripts/fit_transfer_block.py's per-case fit on synthetic series with a known wrap factor,
+    compliance and rolling stiffness gives them back."""
+    sys.path.insert(0, str(__import__("conftest").ROOT / "scripts"))
+    from fit_transfer_block import R_O, K_WALL, fit_case
+
+    p = {"bend_radius": 0.3, "bend_angle": 1.2, "mu": 0.2, "tube_inner_radius": 2.0e-3, "E": 2e11,
+         "spring_extension": 0.06}
+    t = np.linspace(0.0, 2.0, 2001)
+    xin = 0.02 * np.sin(2 * np.pi * t)
+    v = np.gradient(xin, t)
+    wrap, compliance, k_r = 0.95, 1.1, 2.0e-4
+    a = np.where(v >= 0, -1.0, 1.0) * 0.2 * 1.2 * wrap  # sliding throughout
+    fout = 7.0 - 120.0 * xin
+    fin = fout * np.exp(a)
+    mean_t = fout * np.expm1(a) / a
+    c = compliance * 1.2 / (0.3 * K_WALL)
+    xout = xin + c * (mean_t - mean_t[0])
+    fin[0] = fout[0]
+    th_out = 1.5 * np.sin(4 * np.pi * t[:1001])
+    rot = {"time": t[:1001], "theta_out": th_out, "M_in": k_r * th_out, "F_out": np.full(1001, 7.0)}
+    tr = {"time": t, "x_in": xin, "x_out": xout, "F_in": fin, "F_out": fout}
+    point, corr = fit_case(p, tr, rot)
+    assert abs(corr["wrap"] - wrap) < 0.01
+    assert abs(corr["compliance"] - compliance) < 0.01
+    expected_rolling = (R_O ** 2 * 7.0 * 1.2 / (2.0e-3 - R_O)) / k_r
+    assert abs(corr["rolling"] / expected_rolling - 1) < 1e-6
+    assert point["preload"] == pytest.approx(120.0 * 0.06)

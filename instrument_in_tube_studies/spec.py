@@ -295,7 +295,10 @@ def from_dict(raw: dict, path: Path = Path("<study>"), check_fmu: bool = True) -
             raise StudyError(f"fmu.start_values.{k}: expected a finite number, got {v!r}")
         if fmu_params is not None and (k not in fmu_params or k == "scene_file"):
             raise StudyError(f"fmu.start_values.{k}: not a Real parameter of the FMU")
-    start_values = {k: float(v) for k, v in sv.items()}
+    # An Enumeration or Integer parameter (e.g. `model`, `quasi_static`) goes to fmi2SetInteger:
+    # it stays an integer; everything else is a Real.
+    start_values = {k: (int(v) if fmu_params is not None and isinstance(fmu_params.get(k), str)
+                        and float(v).is_integer() else float(v)) for k, v in sv.items()}
 
     sim = _table(raw, "simulation", "", required=True)
     _known(sim, ("stop_time", "step", "t_min"), "simulation.")
