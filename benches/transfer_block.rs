@@ -1,0 +1,128 @@
+//! Benchmark of the transfer block against the full model: one `fmi2DoStep` of 1 ms on the
+//! default scene (the instance behind the exported function, as a master calls it), x_in = 20 mm·
+//! sin(2π·1 Hz·t) with its derivatives, 2 s; the thread's CPU time and the wall time of each call,
+//! their medians and percentiles, printed as the rows of docs/benchmarks.md (*Transfer block*).
+//! `cargo bench --bench transfer_block` (on an otherwise idle core for the record).
+
+use instrument_in_tube::fmi::instance::{Instance, ModelState};
+use instrument_in_tube::fmi::variables as vars;
+use std::time::Instant;
+
+fn thread_cpu() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec; CLOCK_THREAD_CPUTIME_ID is supported on Linux.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 + 1e-9 * ts.tv_nsec as f64
+}
+
+/// (CPU, wall) per call \[s\] of `n` steps of 1 ms, and F_in after the last.
+fn run(model: i32, ints: &[(u32, i32)], n: usize) -> (Vec<f64>, Vec<f64>, f64) {
+    let mut inst = Instance::new("bench".into(), None);
+    inst.model_state = ModelState::InitializationMode;
+    inst.set_integer(vars::VR_MODEL, model).unwrap();
+    for &(vr, v) in ints {
+        inst.set_integer(vr, v).unwrap();
+    }
+    inst.initialize().unwrap();
+    inst.model_state = ModelState::StepComplete;
+    let (h, a, w) = (1e-3, 0.02, std::f64::consts::TAU);
+    let (mut cpu, mut wall) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    for k in 0..n {
+        let t = k as f64 * h;
+        inst.set_real(vars::VR_X_IN, a * (w * t).sin()).unwrap();
+        inst.set_input_derivative(vars::VR_X_IN, 1, a * w * (w * t).cos())
+            .unwrap();
+        inst.set_input_derivative(vars::VR_X_IN, 2, -a * w * w * (w * t).sin())
+            .unwrap();
+        let (c0, w0) = (thread_cpu(), Instant::now());
+        inst.do_step(t, h).unwrap();
+        wall.push(w0.elapsed().as_secs_f64());
+        cpu.push(thread_cpu() - c0);
+    }
+    let f_in = inst.get_real(vars::VR_F_IN).unwrap();
+    (cpu, wall, f_in)
+}
+
+/// (CPU, wall) per call of the default scene's chain advanced by 1 ms steps of the same input.
+fn chain_alone(n: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut inst = Instance::new("bench".into(), None);
+    inst.model_state = ModelState::InitializationMode;
+    inst.set_integer(vars::VR_MODEL, 2).unwrap();
+    inst.initialize().unwrap();
+    let block = inst.block.take().unwrap();
+    let mut st = block.state.clone();
+    let (h, a, w) = (1e-3, 0.02, std::f64::consts::TAU);
+    let (mut cpu, mut wall) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    for k in 1..=n {
+        let t = k as f64 * h;
+        let (c0, w0) = (thread_cpu(), Instant::now());
+        block
+            .chain
+            .advance(&mut st, a * (w * t).sin(), 0.0, h)
+            .unwrap();
+        wall.push(w0.elapsed().as_secs_f64());
+        cpu.push(thread_cpu() - c0);
+    }
+    (cpu, wall)
+}
+
+/// A benchmarked setup: its name, the `model` item and the Enumeration parameters set.
+type Case = (&'static str, i32, &'static [(u32, i32)]);
+
+fn percentile(v: &[f64], p: f64) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    s[((s.len() - 1) as f64 * p).round() as usize]
+}
+
+fn main() {
+    // `cargo bench` passes --bench; nothing else is read.
+    let n = 2000;
+    let cases: [Case; 3] = [
+        (
+            "full model, default (`quasi_static = auto`: dynamic without a declared bandwidth)",
+            1,
+            &[],
+        ),
+        (
+            "full model, `quasi_static = on`",
+            1,
+            &[(vars::VR_QUASI_STATIC, vars::FIDELITY_ON)],
+        ),
+        ("transfer block", 2, &[]),
+    ];
+    let mut medians = Vec::new();
+    println!("| model | CPU median [µs] | p90 | p99 | max | wall median [µs] | F_in at 2 s [N] |");
+    println!("|---|---:|---:|---:|---:|---:|---:|");
+    for (name, model, ints) in cases {
+        // Two runs: the first warms the caches; the second is reported.
+        let _ = run(model, ints, 200);
+        let (cpu, wall, f_in) = run(model, ints, n);
+        let us = |x: f64| x * 1e6;
+        let med = percentile(&cpu, 0.5);
+        medians.push(med);
+        println!(
+            "| {name} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {f_in:.3} |",
+            us(med),
+            us(percentile(&cpu, 0.9)),
+            us(percentile(&cpu, 0.99)),
+            us(percentile(&cpu, 1.0)),
+            us(percentile(&wall, 0.5)),
+        );
+    }
+    // The block's solve alone (`Chain::advance`), without the instance around it.
+    let (cpu, _) = chain_alone(n);
+    println!(
+        "\nthe chain's solve alone (`Chain::advance`, the same input): median {:.2} µs CPU",
+        1e6 * percentile(&cpu, 0.5)
+    );
+    println!();
+    println!(
+        "speed-up of the block's median: {:.0}x over the default full model, {:.0}x over the quasi-static one",
+        medians[0] / medians[2],
+        medians[1] / medians[2]
+    );
+}
