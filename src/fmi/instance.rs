@@ -545,13 +545,13 @@ impl Instance {
             ));
         }
         let (mode, tau) = (self.interpolation(), self.param(Param::InputSmoothing));
+        let (t0, t1) = (self.time, self.time + h);
+        let [x, theta] = &self.inputs;
+        let motion = StepMotion {
+            translation: x.segment(t0, h, mode, tau),
+            rotation: theta.segment(t0, h, mode, tau),
+        };
         if let Some(block) = self.block.as_mut() {
-            let (t0, t1) = (self.time, self.time + h);
-            let [x, theta] = &self.inputs;
-            let motion = StepMotion {
-                translation: x.segment(t0, h, mode, tau),
-                rotation: theta.segment(t0, h, mode, tau),
-            };
             let input = |s: f64| {
                 (
                     motion.translation.sample(t0 + s).position,
@@ -559,34 +559,22 @@ impl Instance {
                 )
             };
             // A failed step leaves the block exactly at the start of the step.
-            let result = block
-                .step(h, t1, input)
-                .map_err(|e| format!("step from t = {t0} s to {t1} s failed: {e}"));
-            let out = match result {
-                Ok(o) => o,
-                Err(m) => {
+            return match block.step(h, t1, input) {
+                Ok(out) => {
+                    self.complete_step(out, &motion, t1);
+                    Ok(())
+                }
+                Err(e) => {
+                    let m = format!("step from t = {t0} s to {t1} s failed: {e}");
                     self.last_discard = Some(m.clone());
-                    return Err(Failure::Discard(m));
+                    Err(Failure::Discard(m))
                 }
             };
-            self.set_outputs(out);
-            self.inputs[0].advance(&motion.translation, t1);
-            self.inputs[1].advance(&motion.rotation, t1);
-            self.time = t1;
-            self.last_successful_time = t1;
-            self.last_discard = None;
-            return Ok(());
         }
         let Some(sim) = self.sim.as_mut() else {
             return Err(Failure::Fatal(
                 "no simulation (instance not initialised)".into(),
             ));
-        };
-        let (t0, t1) = (self.time, self.time + h);
-        let [x, theta] = &self.inputs;
-        let motion = StepMotion {
-            translation: x.segment(t0, h, mode, tau),
-            rotation: theta.segment(t0, h, mode, tau),
         };
         // The engine runs on its own clock from 0; the FMU's start time is an offset.
         let offset = self.setup.start_time;
@@ -616,13 +604,18 @@ impl Instance {
             }
         };
         out.time = t1;
+        self.complete_step(out, &motion, t1);
+        Ok(())
+    }
+
+    /// A completed step to `t1`: its outputs, and the input channels moved along `motion`.
+    fn complete_step(&mut self, out: Outputs, motion: &StepMotion, t1: f64) {
         self.set_outputs(out);
         self.inputs[0].advance(&motion.translation, t1);
         self.inputs[1].advance(&motion.rotation, t1);
         self.time = t1;
         self.last_successful_time = t1;
         self.last_discard = None;
-        Ok(())
     }
 
     /// The restorable part of the instance (fmi2GetFMUstate).
