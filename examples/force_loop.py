@@ -35,14 +35,15 @@ from common import Plant, arguments, report  # noqa: E402
 H = 1e-3
 
 
-def identify(v=5e-5, duration=0.05) -> tuple[float, float, float]:
+def identify(v=5e-5, duration=0.05, start_values=None) -> tuple[float, float, float]:
     """(G [N·s/m], K [N/m], F_0 [N]): least squares of ΔF_in/v = G + K·t over ramps of ±v from rest
-    (the first 5 ms, where the proximal end joins the ramp, left out)."""
+    (the first 5 ms, where the proximal end joins the ramp, left out); `start_values` go to the
+    FMU (e.g. {"model": 2} for the transfer block)."""
     import numpy as np
 
     f, f0 = {}, 0.0
     for sign in (1, -1):
-        p = Plant(H, name=f"identify{sign}")
+        p = Plant(H, start_values, name=f"identify{sign}")
         f0 = p.y["F_in"]
         x, rows = 0.0, []
         for _ in range(int(duration / H)):
@@ -76,9 +77,9 @@ def ki_bound(G, K, kp) -> float:
     return lo
 
 
-def loop(kp, ki, duration, f0, amplitude=1.0, name="force_loop"):
+def loop(kp, ki, duration, f0, amplitude=1.0, name="force_loop", start_values=None):
     """The closed loop tracking F_0 + amplitude·sin(2π·1 Hz·t); returns (t, F_ref, F_in, x_in)."""
-    p = Plant(H, name=name)
+    p = Plant(H, start_values, name=name)
     n = int(round(duration / H))
     t, ref, force, xs = [], [], [], []
     x, v, e_prev = 0.0, 0.0, 0.0

@@ -47,3 +47,10 @@ def test_libcosim_force_loop(fmu_path, tmp_path):
     pytest.importorskip("libcosimpy")
     s = run_example("libcosim_force_loop", fmu_path, tmp_path, 1.0)
     assert s["rms_error_N"] < 0.02
+
+
+def test_block_force_loop(fmu_path, tmp_path):
+    """The PI loop tuned on the transfer block tracks the 1 N sine on both models."""
+    s = run_example("block_force_loop", fmu_path, tmp_path, 1.5)
+    assert s["rms_error_N"]["transfer_block"] < 0.1, s
+    assert s["rms_error_N"]["full"] < 0.1, s
