@@ -1,5 +1,5 @@
 //! The parameters of one bend's transfer block ([`BlockParams`]), derived from a validated scene
-//! of a line-and-arc tube ([`BlockParams::from_scene`]) and checked by [`BlockParams::validate`].
+//! of a line-and-arc tube ([`from_bend`]) and checked by [`BlockParams::validate`].
 //!
 //! Symbols are the thesis': θ the wrap angle of the bend \[rad\] (the capstan's angle of Eq. 4.22),
 //! R its radius \[m\], μ the friction coefficient, r_o the wire's outer radius \[m\], k the wall
@@ -131,7 +131,7 @@ impl BlockParams {
     }
 }
 
-/// One bend of a line-and-arc tube, as [`BlockParams::from_scene`] reads it.
+/// One bend of a line-and-arc tube, as [`bends`] reads it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bend {
     /// Index of the arc in the tube's segments.
