@@ -811,21 +811,9 @@ impl TrBdf2 {
                     return Ok(false);
                 }
             };
-            let lengths = sys.chain_lengths();
-            if let Some(lengths) = lengths {
-                let _ = lengths;
-                let (xb, _, _) = sys.base_motion(t_stage);
-                constraints::links_moved(
-                    &self.chain_n,
-                    &(xb - self.base_n),
-                    &stage.dx,
-                    &mut self.links,
-                );
-                let lambda = &stage.lambda;
-                constraints::add_forces(&self.links, lambda, &mut self.f);
-            }
+            let base_v = self.add_link_forces(sys, t_stage, stage);
+            let constrained = base_v.is_some();
             let mut power = power;
-            let constrained = lengths.is_some();
             self.stats.load_evaluations += 1;
             self.stats.newton_iterations += 1;
             if !self.tangents_valid || fast_stale || self.factored_hd != hd {
@@ -855,10 +843,8 @@ impl TrBdf2 {
                     return Ok(false);
                 }
             }
-            if constrained {
-                let (_, vb, _) = sys.base_motion(t_stage);
-                let l0 = stage.lambda[0];
-                power[1] -= l0 * self.links[0].e.dot(&vb);
+            if let Some(vb) = base_v {
+                power[1] -= stage.lambda[0] * self.links[0].e.dot(&vb);
             }
             stage.power = power;
             for i in 0..n {
@@ -1028,6 +1014,28 @@ impl TrBdf2 {
         }
     }
 
+    /// For an axially rigid wire: the stage's links from its displacements
+    /// ([`constraints::links_moved`]) into `links`, and their tensions' forces added to `f`;
+    /// returns the base's velocity (for the power of the first link's tension). None (nothing
+    /// done) for a wire without link constraints.
+    fn add_link_forces<S: MechanicalSystem>(
+        &mut self,
+        sys: &S,
+        t_stage: f64,
+        stage: &Stage,
+    ) -> Option<Vector3<f64>> {
+        sys.chain_lengths()?;
+        let (xb, vb, _) = sys.base_motion(t_stage);
+        constraints::links_moved(
+            &self.chain_n,
+            &(xb - self.base_n),
+            &stage.dx,
+            &mut self.links,
+        );
+        constraints::add_forces(&self.links, &stage.lambda, &mut self.f);
+        Some(vb)
+    }
+
     /// Evaluates the stage residual r = [m·a − f + Gᵀλ; J_s·α + ω × J_s·ω − τ; c/(hd)²] at the
     /// configuration implied by `stage`'s (a, α) into `res` (7 entries per node), and the stage's
     /// quadrature rates. False when the system cannot be evaluated there or the residual is not
@@ -1050,21 +1058,11 @@ impl TrBdf2 {
             }
         };
         self.stats.load_evaluations += 1;
-        let constrained = if let Some(lengths) = sys.chain_lengths() {
-            let _ = lengths;
-            let (xb, vb, _) = sys.base_motion(t_stage);
-            constraints::links_moved(
-                &self.chain_n,
-                &(xb - self.base_n),
-                &stage.dx,
-                &mut self.links,
-            );
-            constraints::add_forces(&self.links, &stage.lambda, &mut self.f);
+        let base_v = self.add_link_forces(sys, t_stage, stage);
+        let constrained = base_v.is_some();
+        if let Some(vb) = base_v {
             power[1] -= stage.lambda[0] * self.links[0].e.dot(&vb);
-            true
-        } else {
-            false
-        };
+        }
         stage.power = power;
         for i in 0..self.n {
             let js = spatial_inertia(&self.trial.r[i], &sys.inertia(i));
