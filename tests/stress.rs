@@ -68,8 +68,10 @@ fn assert_no_failure(rs: &[RunResult]) {
 /// docs/stress.md count them like every other seed. (Seeds 12, 19, 29 and 33 left the list when
 /// the line-search stage solver became the default: 2.0, 2.4, 0.9 and 1.5 s CPU. Seeds 10 and 27
 /// joined when the static solver learned to stop at its rounding floor, 1e-10 m: they used to fail
-/// at t = 0 and now start, then stall in their first steps.)
-const KNOWN_SLOW: &[u64] = &[0, 10, 27, 34];
+/// at t = 0 and now start, then stall in their first steps. Seed 22, 4 elements of 85 mm in a
+/// bend, joined when the static equilibrium became an energy minimisation: it used to fail at
+/// t = 0; it now starts and runs its 40 steps at 1e-8–1e-6 s, about 15 s of CPU.)
+const KNOWN_SLOW: &[u64] = &[0, 10, 22, 27, 34];
 const KNOWN_SLOW_BUDGET: u64 = 3;
 /// CPU budgets of the CI form [s].
 const SHORT_SEED_BUDGET: u64 = 10;

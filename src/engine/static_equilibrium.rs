@@ -1,7 +1,25 @@
-//! The static equilibrium of the laid-out wire at t = 0: a damped Newton method on the nodal
-//! forces and moments \[N, N·m\] (and the link tensions λ \[N\] of an axially rigid wire), with
-//! capped steps, Deuflhard's natural monotonicity test and a Levenberg shift. Positions in metres,
-//! rotations in radians.
+//! The static equilibrium of the laid-out wire at t = 0, found as the minimum of its potential
+//! energy Π (beam strain, wall potential, gravity, tip spring and tip load) over the free nodes'
+//! positions \[m\] and rotations \[rad\], subject to the link constraints of an axially rigid wire
+//! (tensions λ \[N\]). At rest friction and damping vanish, so the loads are −∇Π and the stiffness
+//! is its Hessian.
+//!
+//! Each iteration is a Newton step on the equilibrium equations (with the links' Lagrange
+//! multipliers, [`constraints`]) inside a trust region:
+//! * a Levenberg shift σ·|diag K| (Levenberg–Marquardt) where the stiffness is indefinite: it is
+//!   raised until the step is a descent direction of the merit function and fits the trust region
+//!   within a factor [`MIN_CAP`], and lowered again after full steps;
+//! * the trust region caps the largest nodal move and turn (from the options' limits, so that
+//!   contacts engage gradually), grows while the energy still falls at its edge and shrinks when
+//!   the step's model of the energy fails well inside it;
+//! * a line search on the merit function's slope along the step (the Illinois method on the
+//!   root of the slope), which stops the step where the energy stops falling.
+//!
+//! The merit function is the Lagrangian Π + λ⁺·c with λ⁺ the step's tensions (c the link
+//! violations, which each Newton step removes to second order); for a wire without links it is Π
+//! itself. Only slopes are evaluated (virtual work of the loads along the step), never Π: its
+//! round-off is relative to the stored energy, which near the solution exceeds the changes the
+//! last iterations make.
 
 use super::EngineError;
 use crate::integrator::constraints::{self, Link};
@@ -13,14 +31,9 @@ use crate::scene::PlaneOfMotion;
 use nalgebra::Vector3;
 
 /// Brings the laid-out wire to static equilibrium at t = 0 (velocities zero, so friction and
-/// damping vanish) by a damped Newton method: K·Δq = −f with every step capped (by default no node
-/// moves more than 0.1 mm or turns more than 0.05 rad per iteration, so that contacts engage
-/// gradually) and Deuflhard's natural monotonicity test as the line search: a step of length λ is
-/// accepted when the simplified Newton correction at the trial point, K⁻¹f(q + λΔq) with the old
-/// factorisation, is smaller than (1 − λ/4) times the current one. This level function is invariant
-/// to the scaling of the equations, which matters here: the axial stiffness exceeds the bending
-/// stiffness by seven orders of magnitude, so a plain residual norm rejects good steps.
-/// Returns the link tensions λ \[N\] of an axially rigid wire (empty otherwise).
+/// damping vanish) by minimising its potential energy (see the module documentation), with the
+/// default step limits ([`StaticOptions`]). Returns the link tensions λ \[N\] of an axially rigid
+/// wire (empty otherwise).
 pub fn static_equilibrium(
     model: &mut WireModel,
     nodes: &mut NodeStates,
@@ -28,15 +41,30 @@ pub fn static_equilibrium(
     static_equilibrium_with(model, nodes, &StaticOptions::default())
 }
 
-/// Escalations (×10 from 1e-6) of the static solver's Levenberg shift before it gives up.
-const MAX_SHIFTS: usize = 12;
-/// Newton corrections of the static solver below which no monotone step need exist (the level
-/// function is rounding noise there): largest nodal move \[m\] and turn \[rad\]. A wire of
+/// Escalations (×10 from 1e-6) of the Levenberg shift before the solver gives up.
+const MAX_SHIFTS: usize = 14;
+/// Newton corrections below which the solver stops when no step lowers the merit function any
+/// more (its slope is rounding noise there): largest nodal move \[m\] and turn \[rad\]. A wire of
 /// 166 nodes stalls at 4e-13 m and 2e-10 rad.
 const ROUNDING_FLOOR_MOVE: f64 = 1e-10;
 const ROUNDING_FLOOR_TURN: f64 = 1e-8;
-/// Halvings of the capped Newton step before the static solver raises the shift instead.
-const LINE_SEARCH_HALVINGS: usize = 10;
+/// Newton corrections of a converged solve (plain Newton, no shift): move \[m\] and turn \[rad\].
+const CONVERGED_MOVE: f64 = 1e-13;
+const CONVERGED_TURN: f64 = 1e-11;
+/// Smallest fraction of a Newton step that the trust region may cut it to before the shift is
+/// raised instead.
+const MIN_CAP: f64 = 0.01;
+/// Largest trust radius, in units of the options' step limits.
+const MAX_RADIUS: f64 = 100.0;
+/// Largest nodal turn per iteration of a grown trust region \[rad\] (the links of an axially
+/// rigid wire follow a step to first order only).
+const MAX_TURN: f64 = 0.3;
+/// A line search that stops below this fraction of the trust region marks a poor step.
+const POOR_STEP: f64 = 0.1;
+/// Slope evaluations of the line search.
+const LINE_SEARCH_EVALUATIONS: usize = 30;
+/// The line search stops where the slope's magnitude is below this fraction of its initial one.
+const LINE_SEARCH_SLOPE_RATIO: f64 = 0.5;
 
 /// Step limits of the static solver.
 #[derive(Debug, Clone, Copy)]
@@ -67,7 +95,7 @@ pub fn static_equilibrium_with(
     opts: &StaticOptions,
 ) -> Result<Vec<f64>, EngineError> {
     model.set_at_rest(true);
-    let result = solve_static(model, nodes, opts);
+    let result = StaticProblem::new(model).solve(nodes, opts);
     model.set_at_rest(false);
     result
 }
@@ -88,197 +116,337 @@ fn hold_out_of_plane(a: &mut BlockTridiagonal<7>, plane: &PlaneOfMotion) {
     }
 }
 
-fn solve_static(
-    model: &mut WireModel,
-    nodes: &mut NodeStates,
-    opts: &StaticOptions,
-) -> Result<Vec<f64>, EngineError> {
-    let (max_move, max_turn) = (opts.max_move, opts.max_turn);
-    const MOMENT_LENGTH: f64 = 0.01;
-    let n = model.n_nodes();
-    let mut f = vec![Vector3::zeros(); n];
-    let mut tau = vec![Vector3::zeros(); n];
-    let mut k = BlockTridiagonal::<6>::zeros(n);
-    let mut c = BlockTridiagonal::<6>::zeros(n);
-    let mut a = BlockTridiagonal::<7>::zeros(n);
-    let mut lu = BlockTridiagonalLu::<7>::new(n);
-    let mut rhs = vec![0.0; 7 * n];
-    // Axially rigid wire: link tensions λ as the seventh unknown of each block.
-    let lengths: Option<Vec<f64>> = model.chain_lengths().map(|l| l.to_vec());
-    let mut links = vec![Link::default(); n];
-    let mut lambda = vec![0.0; n];
-    let (x_base, _, _) = model.base_motion(0.0);
-    let load = |model: &mut WireModel,
-                s: &NodeStates,
-                lambda: &[f64],
-                links: &mut [Link],
-                f: &mut [Vector3<f64>],
-                tau: &mut [Vector3<f64>],
-                rhs: &mut [f64]|
-     -> Result<(), EngineError> {
-        model
-            .loads(0.0, s, f, tau)
-            .map_err(|e| EngineError::Equilibrium(e.0))?;
-        if let Some(l) = &lengths {
-            constraints::links(&x_base, &s.x, l, links);
-            constraints::add_forces(links, lambda, f);
+/// A Newton step in blocks of 7 per free node (δx, δθ, δλ) and its largest move and turn.
+struct Step {
+    d: Vec<f64>,
+    max_move: f64,
+    max_turn: f64,
+}
+
+impl Step {
+    fn new(d: Vec<f64>) -> Self {
+        let (mut max_move, mut max_turn) = (0.0f64, 0.0f64);
+        for b in d.chunks(7) {
+            max_move = max_move.max(Vector3::new(b[0], b[1], b[2]).norm());
+            max_turn = max_turn.max(Vector3::new(b[3], b[4], b[5]).norm());
         }
-        for i in 0..f.len() {
-            for r in 0..3 {
-                rhs[7 * i + r] = f[i][r];
-                rhs[7 * i + 3 + r] = tau[i][r];
-            }
-            rhs[7 * i + 6] = if lengths.is_some() { -links[i].c } else { 0.0 };
-        }
-        Ok(())
-    };
-    // Weighted norm of a correction: metres, and radians times ℓ (the tensions are not measured).
-    let norm = |d: &[f64]| -> f64 {
-        d.chunks(7)
-            .map(|b| {
-                b[0] * b[0]
-                    + b[1] * b[1]
-                    + b[2] * b[2]
-                    + MOMENT_LENGTH * MOMENT_LENGTH * (b[3] * b[3] + b[4] * b[4] + b[5] * b[5])
-            })
-            .sum::<f64>()
-            .sqrt()
-    };
-    let debug = crate::debug_enabled();
-    let mut trial_rhs = vec![0.0; 7 * n];
-    let mut shift = 0.0;
-    for iter in 0..opts.max_iterations {
-        // Levenberg shift σ·|diag(K)| (σ adaptive, 0 while plain Newton works): far from
-        // equilibrium the stiffness can be indefinite (a wire laid along a non-planar centerline
-        // is bent by moments that twisting out of its planes would relax) and the Newton direction
-        // then leads away; the shift turns it toward a scaled steepest descent until it works.
-        let mut moved = false;
-        let mut last_err = String::new();
-        for attempt in 0..MAX_SHIFTS {
-            // The residual at the current nodes (after a failed attempt: the line search
-            // overwrote it); the tangents once per iteration, right after it.
-            load(
-                model, nodes, &lambda, &mut links, &mut f, &mut tau, &mut rhs,
-            )?;
-            if attempt == 0 {
-                model
-                    .tangents(0.0, nodes, &mut k, &mut c)
-                    .map_err(|e| EngineError::Equilibrium(e.0))?;
-            }
-            a.set_zero();
-            for i in 0..n {
-                a.diag_mut(i)
-                    .fixed_view_mut::<6, 6>(0, 0)
-                    .copy_from(&(-k.diag(i)));
-                for d in 0..6 {
-                    let kd = a.diag(i)[(d, d)];
-                    a.diag_mut(i)[(d, d)] += shift * kd.abs();
-                }
-                if i + 1 < n {
-                    a.upper_mut(i)
-                        .fixed_view_mut::<6, 6>(0, 0)
-                        .copy_from(&(-k.upper(i)));
-                    a.lower_mut(i + 1)
-                        .fixed_view_mut::<6, 6>(0, 0)
-                        .copy_from(&(-k.lower(i + 1)));
-                }
-            }
-            if let Some(plane) = model.plane_of_motion() {
-                hold_out_of_plane(&mut a, &plane);
-            }
-            constraints::add_blocks(&mut a, lengths.as_ref().map(|_| &links[..]), &lambda, 1.0);
-            if let Err(e) = lu.factor(&a) {
-                last_err = format!("singular stiffness: {e}");
-                shift = (shift * 10.0).max(1e-6);
-                continue;
-            }
-            lu.solve_in_place(&mut rhs);
-            let mut dmax: f64 = 0.0;
-            let mut rmax: f64 = 0.0;
-            for b in rhs.chunks(7) {
-                dmax = dmax.max(Vector3::new(b[0], b[1], b[2]).norm());
-                rmax = rmax.max(Vector3::new(b[3], b[4], b[5]).norm());
-            }
-            if !(dmax.is_finite() && rmax.is_finite()) {
-                return Err(EngineError::Equilibrium("non-finite Newton step".into()));
-            }
-            if shift == 0.0 && dmax < 1e-13 && rmax < 1e-11 {
-                return Ok(if lengths.is_some() {
-                    lambda
-                } else {
-                    Vec::new()
-                });
-            }
-            let dlambda: Vec<f64> = rhs.chunks(7).map(|b| b[6]).collect();
-            let step_norm = norm(&rhs);
-            let mut alpha = (max_move / dmax).min(max_turn / rmax).min(1.0);
-            let mut accepted = false;
-            for _ in 0..LINE_SEARCH_HALVINGS {
-                let mut trial = nodes.clone();
-                for i in 0..n {
-                    let dx = Vector3::new(rhs[7 * i], rhs[7 * i + 1], rhs[7 * i + 2]) * alpha;
-                    let dth = Vector3::new(rhs[7 * i + 3], rhs[7 * i + 4], rhs[7 * i + 5]) * alpha;
-                    trial.x[i] += dx;
-                    trial.r[i] = orthonormalize(&(exp_so3(&dth) * nodes.r[i]));
-                }
-                let trial_lambda: Vec<f64> = lambda
-                    .iter()
-                    .zip(&dlambda)
-                    .map(|(l, d)| l + alpha * d)
-                    .collect();
-                load(
-                    model,
-                    &trial,
-                    &trial_lambda,
-                    &mut links,
-                    &mut f,
-                    &mut tau,
-                    &mut trial_rhs,
-                )?;
-                lu.solve_in_place(&mut trial_rhs);
-                let trial_norm = norm(&trial_rhs);
-                if debug {
-                    eprintln!("static {iter}: shift {shift:.1e} alpha {alpha:.3e} correction {step_norm:.3e} -> {trial_norm:.3e} (step {dmax:.2e} m, {rmax:.2e} rad)");
-                }
-                if trial_norm.is_finite()
-                    && (trial_norm <= (1.0 - 0.25 * alpha) * step_norm || trial_norm < 1e-14)
-                {
-                    *nodes = trial;
-                    lambda = trial_lambda;
-                    accepted = true;
-                    break;
-                }
-                alpha *= 0.5;
-            }
-            if !accepted {
-                // At the rounding floor no step decreases the level function any more: converged
-                // if the plain Newton correction is that small too (checked with the shift off).
-                let at_floor = dmax < ROUNDING_FLOOR_MOVE && rmax < ROUNDING_FLOOR_TURN;
-                if at_floor && shift == 0.0 {
-                    return Ok(if lengths.is_some() {
-                        lambda
-                    } else {
-                        Vec::new()
-                    });
-                }
-                last_err = format!("no monotone Newton step (correction {step_norm:e} m)");
-                shift = if at_floor {
-                    0.0
-                } else {
-                    (shift * 10.0).max(1e-6)
-                };
-                continue;
-            }
-            shift = if shift < 1e-8 { 0.0 } else { 0.5 * shift };
-            moved = true;
-            break;
-        }
-        if !moved {
-            return Err(EngineError::Equilibrium(last_err));
+        Step {
+            d,
+            max_move,
+            max_turn,
         }
     }
-    Err(EngineError::Equilibrium(format!(
-        "not converged after {} iterations",
-        opts.max_iterations
-    )))
+    fn dx(&self, i: usize) -> Vector3<f64> {
+        Vector3::new(self.d[7 * i], self.d[7 * i + 1], self.d[7 * i + 2])
+    }
+    fn dtheta(&self, i: usize) -> Vector3<f64> {
+        Vector3::new(self.d[7 * i + 3], self.d[7 * i + 4], self.d[7 * i + 5])
+    }
+    fn dlambda(&self, i: usize) -> f64 {
+        self.d[7 * i + 6]
+    }
+    fn is_finite(&self) -> bool {
+        self.max_move.is_finite() && self.max_turn.is_finite()
+    }
+    /// Below the rounding floor: the merit function's slope along it is noise.
+    fn at_rounding_floor(&self) -> bool {
+        self.max_move < ROUNDING_FLOOR_MOVE && self.max_turn < ROUNDING_FLOOR_TURN
+    }
+}
+
+/// The wire at rest with its links: loads, stiffness and the merit function's slope.
+struct StaticProblem<'m> {
+    model: &'m mut WireModel,
+    /// Rest lengths of the links of an axially rigid wire.
+    lengths: Option<Vec<f64>>,
+    x_base: Vector3<f64>,
+    links: Vec<Link>,
+    f: Vec<Vector3<f64>>,
+    tau: Vec<Vector3<f64>>,
+    k: BlockTridiagonal<6>,
+    c: BlockTridiagonal<6>,
+    a: BlockTridiagonal<7>,
+    lu: BlockTridiagonalLu<7>,
+}
+
+impl<'m> StaticProblem<'m> {
+    fn new(model: &'m mut WireModel) -> Self {
+        let n = model.n_nodes();
+        let lengths = model.chain_lengths().map(|l| l.to_vec());
+        let (x_base, _, _) = model.base_motion(0.0);
+        StaticProblem {
+            model,
+            lengths,
+            x_base,
+            links: vec![Link::default(); n],
+            f: vec![Vector3::zeros(); n],
+            tau: vec![Vector3::zeros(); n],
+            k: BlockTridiagonal::zeros(n),
+            c: BlockTridiagonal::zeros(n),
+            a: BlockTridiagonal::zeros(n),
+            lu: BlockTridiagonalLu::new(n),
+        }
+    }
+
+    fn n(&self) -> usize {
+        self.f.len()
+    }
+
+    fn tensions(&self, lambda: Vec<f64>) -> Vec<f64> {
+        if self.lengths.is_some() {
+            lambda
+        } else {
+            Vec::new()
+        }
+    }
+
+    /// Loads (f, τ) with the link tensions λ into `self.f`, `self.tau`, and the links at `s`.
+    fn evaluate(&mut self, s: &NodeStates, lambda: &[f64]) -> Result<(), EngineError> {
+        self.model
+            .loads(0.0, s, &mut self.f, &mut self.tau)
+            .map_err(|e| EngineError::Equilibrium(e.0))?;
+        if let Some(l) = &self.lengths {
+            constraints::links(&self.x_base, &s.x, l, &mut self.links);
+            constraints::add_forces(&self.links, lambda, &mut self.f);
+        }
+        Ok(())
+    }
+
+    /// The right-hand side of the Newton system at `s`: the loads and −c.
+    fn residual(&mut self, s: &NodeStates, lambda: &[f64]) -> Result<Vec<f64>, EngineError> {
+        self.evaluate(s, lambda)?;
+        let mut rhs = vec![0.0; 7 * self.n()];
+        for (i, b) in rhs.chunks_mut(7).enumerate() {
+            for r in 0..3 {
+                b[r] = self.f[i][r];
+                b[3 + r] = self.tau[i][r];
+            }
+            b[6] = if self.lengths.is_some() {
+                -self.links[i].c
+            } else {
+                0.0
+            };
+        }
+        Ok(rhs)
+    }
+
+    /// Evaluates the stiffness at `s` (kept for the shifted factorisations that follow).
+    fn update_tangents(&mut self, s: &NodeStates) -> Result<(), EngineError> {
+        self.model
+            .tangents(0.0, s, &mut self.k, &mut self.c)
+            .map_err(|e| EngineError::Equilibrium(e.0))
+    }
+
+    /// Factors −K + shift·|diag K| with the link blocks (the links as last evaluated).
+    fn factor(&mut self, lambda: &[f64], shift: f64) -> Result<(), String> {
+        self.a.set_leading(&self.k, -1.0);
+        for i in 0..self.n() {
+            let d = self.a.diag_mut(i);
+            for r in 0..6 {
+                let kd = d[(r, r)];
+                d[(r, r)] += shift * kd.abs();
+            }
+        }
+        if let Some(plane) = self.model.plane_of_motion() {
+            hold_out_of_plane(&mut self.a, &plane);
+        }
+        let links = self.lengths.as_ref().map(|_| &self.links[..]);
+        constraints::add_blocks(&mut self.a, links, lambda, 1.0);
+        self.lu
+            .factor(&self.a)
+            .map_err(|e| format!("singular stiffness: {e}"))
+    }
+
+    fn solve(
+        &mut self,
+        nodes: &mut NodeStates,
+        opts: &StaticOptions,
+    ) -> Result<Vec<f64>, EngineError> {
+        let n = self.n();
+        let mut lambda = vec![0.0; n];
+        let mut shift = 0.0;
+        // Trust radius, in units of the options' step limits.
+        let mut radius = 1.0;
+        let debug = crate::debug_enabled();
+        for iter in 0..opts.max_iterations {
+            let rhs = self.residual(nodes, &lambda)?;
+            let violation = self.links_violation();
+            self.update_tangents(nodes)?;
+            let mut last_err = String::new();
+            let mut moved = false;
+            for attempt in 0..MAX_SHIFTS {
+                if attempt > 0 {
+                    // The line search left the links of its last trial point.
+                    self.evaluate(nodes, &lambda)?;
+                }
+                if let Err(e) = self.factor(&lambda, shift) {
+                    last_err = e;
+                    shift = (shift * 10.0).max(1e-6);
+                    continue;
+                }
+                let mut d = rhs.clone();
+                self.lu.solve_in_place(&mut d);
+                let step = Step::new(d);
+                if !step.is_finite() {
+                    return Err(EngineError::Equilibrium("non-finite Newton step".into()));
+                }
+                if shift == 0.0 && step.max_move < CONVERGED_MOVE && step.max_turn < CONVERGED_TURN
+                {
+                    return Ok(self.tensions(lambda));
+                }
+                let lambda_plus: Vec<f64> = (0..n).map(|i| lambda[i] + step.dlambda(i)).collect();
+                let slope0 = self.slope(nodes, &step, 0.0, &lambda_plus)?;
+                let cap = (radius * opts.max_move / step.max_move)
+                    .min((radius * opts.max_turn).min(MAX_TURN) / step.max_turn)
+                    .min(1.0);
+                if cap < MIN_CAP && attempt + 1 < MAX_SHIFTS {
+                    // Levenberg–Marquardt: a step far outside the trust region is no model of the
+                    // energy there (an indefinite stiffness); shift until it fits better.
+                    shift = (shift * 10.0).max(1e-6);
+                    continue;
+                }
+                let alpha = if slope0 < 0.0 {
+                    self.line_search(nodes, &step, cap, &lambda_plus, slope0)?
+                } else {
+                    None
+                };
+                if debug {
+                    eprintln!("static {iter}: shift {shift:.1e} slope {slope0:.3e} cap {cap:.3e} alpha {alpha:?} (step {:.2e} m, {:.2e} rad, |c|² {violation:.1e})", step.max_move, step.max_turn);
+                }
+                let Some(alpha) = alpha else {
+                    // At the rounding floor no step lowers the merit function any more: converged
+                    // if the plain Newton correction is that small too (checked with the shift off).
+                    if step.at_rounding_floor() && shift == 0.0 {
+                        return Ok(self.tensions(lambda));
+                    }
+                    last_err = format!(
+                        "no descent step (Newton correction {:.3e} m, {:.3e} rad)",
+                        step.max_move, step.max_turn
+                    );
+                    shift = if step.at_rounding_floor() {
+                        0.0
+                    } else {
+                        (shift * 10.0).max(1e-6)
+                    };
+                    continue;
+                };
+                *nodes = Self::moved(nodes, &step, alpha);
+                for (i, l) in lambda.iter_mut().enumerate() {
+                    *l += alpha * step.dlambda(i);
+                }
+                // The trust region: grown while the energy still falls at its edge, shrunk (and
+                // the shift raised) when the step's model of the energy fails well inside it.
+                if alpha == cap && cap < 1.0 {
+                    radius = (2.0 * radius).min(MAX_RADIUS);
+                } else if alpha < POOR_STEP * cap {
+                    radius = (0.5 * radius).max(1.0);
+                    shift = (shift * 10.0).max(1e-6);
+                }
+                if alpha >= 0.5 {
+                    shift = if shift < 1e-8 { 0.0 } else { 0.1 * shift };
+                } else if alpha >= POOR_STEP * cap {
+                    shift = if shift < 1e-8 { 0.0 } else { 0.5 * shift };
+                }
+                moved = true;
+                break;
+            }
+            if !moved {
+                return Err(EngineError::Equilibrium(last_err));
+            }
+        }
+        Err(EngineError::Equilibrium(format!(
+            "not converged after {} iterations",
+            opts.max_iterations
+        )))
+    }
+
+    /// |c|² of the links as last evaluated \[m²\] (0 without links).
+    fn links_violation(&self) -> f64 {
+        if self.lengths.is_none() {
+            return 0.0;
+        }
+        self.links.iter().map(|l| l.c * l.c).sum()
+    }
+
+    /// The nodes moved by `alpha` times the step.
+    fn moved(nodes: &NodeStates, step: &Step, alpha: f64) -> NodeStates {
+        let mut trial = nodes.clone();
+        for i in 0..trial.x.len() {
+            trial.x[i] += step.dx(i) * alpha;
+            trial.r[i] = orthonormalize(&(exp_so3(&(step.dtheta(i) * alpha)) * nodes.r[i]));
+        }
+        trial
+    }
+
+    /// The slope of the merit function along the step at `alpha` \[J\] (per unit of alpha):
+    /// −(f·δx + τ·δθ) with the tensions λ⁺. The rotations move as
+    /// exp(α δθ)·R, whose spatial angular velocity is δθ, so τ·δθ is their virtual work exactly.
+    fn slope(
+        &mut self,
+        nodes: &NodeStates,
+        step: &Step,
+        alpha: f64,
+        lambda_plus: &[f64],
+    ) -> Result<f64, EngineError> {
+        let trial = Self::moved(nodes, step, alpha);
+        self.evaluate(&trial, lambda_plus)?;
+        let mut g = 0.0;
+        for i in 0..self.n() {
+            g -= self.f[i].dot(&step.dx(i)) + self.tau[i].dot(&step.dtheta(i));
+        }
+        Ok(g)
+    }
+
+    /// The step length in (0, cap] where the merit function stops falling along the step: cap
+    /// itself when the slope is still negative there, else a root of the slope by the Illinois
+    /// method, accepted once the slope's magnitude is below [`LINE_SEARCH_SLOPE_RATIO`] of the
+    /// initial one. None when no such length is found (the slope is noise, or not continuous).
+    fn line_search(
+        &mut self,
+        nodes: &NodeStates,
+        step: &Step,
+        cap: f64,
+        lambda_plus: &[f64],
+        slope0: f64,
+    ) -> Result<Option<f64>, EngineError> {
+        let g_cap = self.slope(nodes, step, cap, lambda_plus)?;
+        if !g_cap.is_finite() {
+            return Ok(None);
+        }
+        if g_cap <= 0.0 {
+            return Ok(Some(cap));
+        }
+        let tolerance = LINE_SEARCH_SLOPE_RATIO * slope0.abs();
+        let (mut a, mut ga) = (0.0, slope0);
+        let (mut b, mut gb) = (cap, g_cap);
+        let mut side = 0i8;
+        for _ in 0..LINE_SEARCH_EVALUATIONS {
+            let s = (a * gb - b * ga) / (gb - ga);
+            let gs = self.slope(nodes, step, s, lambda_plus)?;
+            if !gs.is_finite() {
+                return Ok(None);
+            }
+            if gs.abs() <= tolerance && s > 0.0 {
+                return Ok(Some(s));
+            }
+            if gs < 0.0 {
+                (a, ga) = (s, gs);
+                if side == -1 {
+                    gb *= 0.5;
+                }
+                side = -1;
+            } else {
+                (b, gb) = (s, gs);
+                if side == 1 {
+                    ga *= 0.5;
+                }
+                side = 1;
+            }
+            if b - a <= 1e-12 * cap {
+                break;
+            }
+        }
+        // The best point found on the falling side, if the search moved at all.
+        Ok((a > 0.0).then_some(a))
+    }
 }

@@ -125,6 +125,29 @@ impl<const B: usize> BlockTridiagonal<B> {
         *block += m;
     }
 
+    /// Sets every block to zero and writes `scale`·`k` into the leading M×M corner of each block
+    /// (e.g. −K of the 6 nodal unknowns into the 7-blocks that carry a link tension as well).
+    /// Panics unless both have the same number of block rows and M ≤ B.
+    pub fn set_leading<const M: usize>(&mut self, k: &BlockTridiagonal<M>, scale: f64) {
+        assert_eq!(self.n_blocks(), k.n_blocks(), "block counts differ");
+        assert!(M <= B, "a {M}-block does not fit into a {B}-block");
+        self.set_zero();
+        let n = self.n_blocks();
+        for i in 0..n {
+            self.diag[i]
+                .fixed_view_mut::<M, M>(0, 0)
+                .copy_from(&(k.diag(i) * scale));
+            if i + 1 < n {
+                self.upper_mut(i)
+                    .fixed_view_mut::<M, M>(0, 0)
+                    .copy_from(&(k.upper(i) * scale));
+                self.lower_mut(i + 1)
+                    .fixed_view_mut::<M, M>(0, 0)
+                    .copy_from(&(k.lower(i + 1) * scale));
+            }
+        }
+    }
+
     /// Adds `other` entry by entry. Panics unless both have the same number of block rows.
     pub fn add_assign(&mut self, other: &Self) {
         assert_eq!(self.n_blocks(), other.n_blocks(), "block counts differ");

@@ -127,21 +127,14 @@ pub fn lowest_natural_frequency<S: MechanicalSystem>(
     let mut lu = BlockTridiagonalLu::<7>::new(n);
     let mut a = BlockTridiagonal::<7>::zeros(n);
     let mut factor = |sigma: f64, lu: &mut BlockTridiagonalLu<7>| -> bool {
-        a.set_zero();
+        a.set_leading(&k, -1.0);
         for (i, mb) in m_blocks.iter().enumerate() {
-            let mut d = -k.diag(i) - mb * sigma;
+            let mut d = -mb * sigma;
             if plane.is_some() {
                 d += out_of_plane;
             }
-            a.diag_mut(i).fixed_view_mut::<6, 6>(0, 0).copy_from(&d);
-            if i + 1 < n {
-                a.upper_mut(i)
-                    .fixed_view_mut::<6, 6>(0, 0)
-                    .copy_from(&(-k.upper(i)));
-                a.lower_mut(i + 1)
-                    .fixed_view_mut::<6, 6>(0, 0)
-                    .copy_from(&(-k.lower(i + 1)));
-            }
+            let mut corner = a.diag_mut(i).fixed_view_mut::<6, 6>(0, 0);
+            corner += d;
         }
         constraints::add_blocks(&mut a, lengths.as_ref().map(|_| &links[..]), &lam, 1.0);
         lu.factor(&a).is_ok() && lu.rcond_estimate() > 1e-14
