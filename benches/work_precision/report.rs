@@ -549,21 +549,30 @@ pub fn markdown(r: &Report) -> String {
 
 /// Inserts `generated` between the markers of `existing` (or builds a new file around it).
 pub fn splice(existing: Option<&str>, generated: &str) -> String {
-    if let Some(text) = existing {
-        if let (Some(b), Some(e)) = (text.find(BEGIN_MARKER), text.find(END_MARKER)) {
-            if b < e {
-                let mut s = String::new();
-                s.push_str(&text[..b]);
-                s.push_str(generated.trim_end());
-                s.push_str(&text[e + END_MARKER.len()..]);
-                return s;
-            }
-        }
-    }
-    format!(
-        "# Benchmarks: work-precision, targets, peers\n\nRun with `bash scripts/benchmark.sh` (see the script for options).\n\n{}\n",
-        generated.trim_end()
-    )
+    splice_between(existing, BEGIN_MARKER, END_MARKER, generated).unwrap_or_else(|| {
+        format!(
+            "# Benchmarks: work-precision, targets, peers\n\nRun with `bash scripts/benchmark.sh` (see the script for options).\n\n{}\n",
+            generated.trim_end()
+        )
+    })
+}
+
+/// `existing` with the text from `begin` to `end` (both markers included) replaced by
+/// `generated`, which carries its own markers; None if `existing` lacks them.
+pub fn splice_between(
+    existing: Option<&str>,
+    begin: &str,
+    end: &str,
+    generated: &str,
+) -> Option<String> {
+    let text = existing?;
+    let b = text.find(begin)?;
+    let e = b + text[b..].find(end)?;
+    let mut s = String::new();
+    s.push_str(&text[..b]);
+    s.push_str(generated.trim_end());
+    s.push_str(&text[e + end.len()..]);
+    Some(s)
 }
 
 fn csv_num(v: f64) -> String {
