@@ -233,9 +233,7 @@ fn target_value(target: TargetMetric, run: &Run) -> Option<f64> {
     match target {
         TargetMetric::FinRms => rms(|x| x.f_in),
         TargetMetric::XoutRms => rms(|x| x.x_out),
-        TargetMetric::LagAmplitude { period } => {
-            metrics::lag_amplitude(s, period, run.t_reached)
-        }
+        TargetMetric::LagAmplitude { period } => metrics::lag_amplitude(s, period, run.t_reached),
     }
 }
 
@@ -389,7 +387,8 @@ fn main() {
             continue;
         }
         let path = manifest().join(case.file);
-        let mut base = Scene::from_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mut base =
+            Scene::from_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         base.inputs.duration = case.duration;
         base.solver.method = MethodSpec::Implicit;
         base.solver.rtol = opts.rtol;
