@@ -47,7 +47,7 @@ mod runner;
 use cases::Case;
 use instrument_in_tube::scene::{ContactPointsSpec, MethodSpec, Scene};
 use metrics::{compare, Errors, TargetMetric};
-use report::{fmt_e, fmt_g, splice_between};
+use report::{fmt_e, fmt_g, or_usage, splice_between};
 use runner::{simulate, Run};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -370,16 +370,7 @@ fn markdown(opts: &Options, tables: &[(String, String, Vec<Row>, TargetMetric)])
 }
 
 fn main() {
-    let opts = match parse_options() {
-        Ok(o) => o,
-        Err(m) => {
-            if !m.is_empty() {
-                eprintln!("error: {m}");
-            }
-            eprintln!("{USAGE}");
-            std::process::exit(2);
-        }
-    };
+    let opts = or_usage(parse_options(), USAGE);
     let t0 = Instant::now();
     let mut tables = Vec::new();
     for case in cases::cases() {

@@ -921,16 +921,7 @@ fn write_outputs(report: &Report, dir: &Path) -> Result<(), String> {
 }
 
 fn main() {
-    let opts = match parse_options() {
-        Ok(o) => o,
-        Err(m) => {
-            if !m.is_empty() {
-                eprintln!("error: {m}");
-            }
-            eprintln!("{USAGE}");
-            std::process::exit(2);
-        }
-    };
+    let opts = or_usage(parse_options(), USAGE);
     let t0 = Instant::now();
     let mut report = Report {
         quick: opts.quick,

@@ -547,6 +547,17 @@ pub fn markdown(r: &Report) -> String {
     out
 }
 
+/// The parsed options, or exit with status 2 after the error (if any) and `usage` on stderr.
+pub fn or_usage<T>(parsed: Result<T, String>, usage: &str) -> T {
+    parsed.unwrap_or_else(|m| {
+        if !m.is_empty() {
+            eprintln!("error: {m}");
+        }
+        eprintln!("{usage}");
+        std::process::exit(2);
+    })
+}
+
 /// Inserts `generated` between the markers of `existing` (or builds a new file around it).
 pub fn splice(existing: Option<&str>, generated: &str) -> String {
     splice_between(existing, BEGIN_MARKER, END_MARKER, generated).unwrap_or_else(|| {
