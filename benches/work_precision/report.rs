@@ -547,23 +547,43 @@ pub fn markdown(r: &Report) -> String {
     out
 }
 
+/// The parsed options, or exit with status 2 after the error (if any) and `usage` on stderr.
+pub fn or_usage<T>(parsed: Result<T, String>, usage: &str) -> T {
+    parsed.unwrap_or_else(|m| {
+        if !m.is_empty() {
+            eprintln!("error: {m}");
+        }
+        eprintln!("{usage}");
+        std::process::exit(2);
+    })
+}
+
 /// Inserts `generated` between the markers of `existing` (or builds a new file around it).
 pub fn splice(existing: Option<&str>, generated: &str) -> String {
-    if let Some(text) = existing {
-        if let (Some(b), Some(e)) = (text.find(BEGIN_MARKER), text.find(END_MARKER)) {
-            if b < e {
-                let mut s = String::new();
-                s.push_str(&text[..b]);
-                s.push_str(generated.trim_end());
-                s.push_str(&text[e + END_MARKER.len()..]);
-                return s;
-            }
-        }
-    }
-    format!(
-        "# Benchmarks: work-precision, targets, peers\n\nRun with `bash scripts/benchmark.sh` (see the script for options).\n\n{}\n",
-        generated.trim_end()
-    )
+    splice_between(existing, BEGIN_MARKER, END_MARKER, generated).unwrap_or_else(|| {
+        format!(
+            "# Benchmarks: work-precision, targets, peers\n\nRun with `bash scripts/benchmark.sh` (see the script for options).\n\n{}\n",
+            generated.trim_end()
+        )
+    })
+}
+
+/// `existing` with the text from `begin` to `end` (both markers included) replaced by
+/// `generated`, which carries its own markers; None if `existing` lacks them.
+pub fn splice_between(
+    existing: Option<&str>,
+    begin: &str,
+    end: &str,
+    generated: &str,
+) -> Option<String> {
+    let text = existing?;
+    let b = text.find(begin)?;
+    let e = b + text[b..].find(end)?;
+    let mut s = String::new();
+    s.push_str(&text[..b]);
+    s.push_str(generated.trim_end());
+    s.push_str(&text[e + end.len()..]);
+    Some(s)
 }
 
 fn csv_num(v: f64) -> String {
