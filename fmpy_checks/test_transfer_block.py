@@ -119,7 +119,6 @@ CHILD = textwrap.dedent(
     [
         ("mu", "-0.1", "mu"),
         ("model", "3", "is not an item of Model"),
-        ("scene_file", "ch2_insertion_bezier.json", "needs a tube of lines and arcs"),
         ("scene_file", "free_wire_gravity.json", "needs a tube"),
     ],
 )

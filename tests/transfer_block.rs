@@ -125,12 +125,22 @@ fn max_diff(a: &[[f64; 6]], b: &[[f64; 6]], c: usize, t_min: f64) -> f64 {
 
 const QUASI_STATIC_ON: (u32, i32) = (vars::VR_QUASI_STATIC, vars::FIDELITY_ON);
 
+/// Both models on `scene` ("" the default) under `input` with 1 ms steps to `end`: the full
+/// model's run (quasi-static), the block's, and the number of blocks in its chain.
+fn both_models(scene: &str, input: Input, end: f64) -> (Vec<[f64; 6]>, Vec<[f64; 6]>, usize) {
+    let mut full = instance(1, scene, &[QUASI_STATIC_ON], &[]).unwrap();
+    let mut block = instance(2, scene, &[], &[]).unwrap();
+    let blocks = block.block.as_ref().unwrap().chain.blocks.len();
+    (
+        run(&mut full, input, 1e-3, end),
+        run(&mut block, input, 1e-3, end),
+        blocks,
+    )
+}
+
 #[test]
 fn translation_matches_the_full_model_on_the_default_scene() {
-    let mut full = instance(1, "", &[QUASI_STATIC_ON], &[]).unwrap();
-    let mut block = instance(2, "", &[], &[]).unwrap();
-    let f = run(&mut full, sine_translation, 1e-3, 2.0);
-    let b = run(&mut block, sine_translation, 1e-3, 2.0);
+    let (f, b, _) = both_models("", sine_translation, 2.0);
     let (e, s) = rms(&b, &f, 2, 0.5);
     let dx = max_diff(&b, &f, 1, 0.5);
     if std::env::var_os("TB_DUMP").is_some() {
@@ -161,10 +171,7 @@ fn translation_matches_the_full_model_on_the_default_scene() {
 
 #[test]
 fn rotation_matches_the_full_model_on_the_default_scene() {
-    let mut full = instance(1, "", &[QUASI_STATIC_ON], &[]).unwrap();
-    let mut block = instance(2, "", &[], &[]).unwrap();
-    let f = run(&mut full, sine_rotation, 1e-3, 1.0);
-    let b = run(&mut block, sine_rotation, 1e-3, 1.0);
+    let (f, b, _) = both_models("", sine_rotation, 1.0);
     let (e, s) = rms(&b, &f, 3, 0.25);
     let dth = max_diff(&b, &f, 4, 0.25);
     for k in (250..1000)
@@ -189,10 +196,7 @@ fn rotation_matches_the_full_model_on_the_default_scene() {
 
 #[test]
 fn combined_motion_matches_the_full_models_zeta() {
-    let mut full = instance(1, "", &[QUASI_STATIC_ON], &[]).unwrap();
-    let mut block = instance(2, "", &[], &[]).unwrap();
-    let f = run(&mut full, combined, 1e-3, 1.0);
-    let b = run(&mut block, combined, 1e-3, 1.0);
+    let (f, b, _) = both_models("", combined, 1.0);
     let mu_theta = 0.2 * PI / 2.0;
     // ζ (Eq. 5.11, + retracting) averaged over the second half of each stroke.
     let zeta = |r: &[[f64; 6]], from: f64, to: f64| {
@@ -249,15 +253,6 @@ fn bad_values_and_scenes_are_errors_with_the_reason() {
     let e = instance(2, "", &[], &[(vars::VR_MU, -0.1)]).err().unwrap();
     let f = instance(1, "", &[], &[(vars::VR_MU, -0.1)]).err().unwrap();
     assert_eq!(e, f);
-    // A Bézier tube has no arcs to make blocks of.
-    let e = instance(2, "ch2_insertion_bezier.json", &[], &[])
-        .err()
-        .unwrap();
-    assert!(
-        e.message().contains("needs a tube of lines and arcs"),
-        "{}",
-        e.message()
-    );
     // Without a tube there is no bend.
     let e = instance(2, "free_wire_gravity.json", &[], &[])
         .err()
@@ -281,25 +276,51 @@ fn the_whip_flag_rises_where_the_full_model_whips() {
     }
 }
 
+/// F_in relative RMS and x_out RMS \[m\] of the block against the full model on `scene` under the
+/// 20 mm 1 Hz sine, t > 0.5 s, checking the chain has `blocks` blocks.
+fn chain_against_the_full_model(scene: &str, blocks: usize) -> (f64, f64) {
+    let (f, b, n) = both_models(scene, sine_translation, 2.0);
+    assert_eq!(n, blocks);
+    let (e, s) = rms(&b, &f, 2, 0.5);
+    let (ex, _) = rms(&b, &f, 1, 0.5);
+    for k in (1000..2000)
+        .step_by(50)
+        .filter(|_| std::env::var_os("TB_DUMP").is_some())
+    {
+        eprintln!(
+            "t {:.3} x_out full {:.3} block {:.3} mm, F_in full {:.4} block {:.4}, F_out full {:.4} block {:.4} N",
+            f[k][0], f[k][1] * 1e3, b[k][1] * 1e3, f[k][2], b[k][2], f[k][5], b[k][5]
+        );
+    }
+    eprintln!(
+        "{scene}: {n} blocks, F_in RMS {:.2} %, x_out RMS {:.3} mm, F_out at rest {:.3} N \
+         (full {:.3} N)",
+        100.0 * e / s,
+        ex * 1e3,
+        b[0][5],
+        f[0][5]
+    );
+    (e / s, ex)
+}
+
 #[test]
 fn a_chain_of_two_blocks_matches_the_full_model_on_a_two_bend_3d_tube() {
     // scenes/two_bend_3d.json: 90° toward +Y, then 90° toward +Z; the tension passes from block
     // to block (ln(F_in/F_out) = ±μ(θ_1 + θ_2) in sliding).
-    let scene = "two_bend_3d.json";
-    let mut full = instance(1, scene, &[QUASI_STATIC_ON], &[]).unwrap();
-    let mut block = instance(2, scene, &[], &[]).unwrap();
-    assert_eq!(block.block.as_ref().unwrap().chain.blocks.len(), 2);
-    let f = run(&mut full, sine_translation, 1e-3, 2.0);
-    let b = run(&mut block, sine_translation, 1e-3, 2.0);
-    let (e, s) = rms(&b, &f, 2, 0.5);
-    let (ex, _) = rms(&b, &f, 1, 0.5);
-    eprintln!(
-        "two bends: F_in RMS {:.2} %, x_out RMS {:.3} mm",
-        100.0 * e / s,
-        ex * 1e3
-    );
+    let (rel, ex) = chain_against_the_full_model("two_bend_3d.json", 2);
     // The issue's target for chained blocks is F_in ≤ 5 % RMS; measured 5.1 %
     // (docs/transfer_block.md, *Chains*). What it does reach:
-    assert!(e / s < 0.06, "F_in RMS {} %", 100.0 * e / s);
+    assert!(rel < 0.06, "F_in RMS {} %", 100.0 * rel);
     assert!(ex < 2e-4, "x_out RMS {ex} m");
+}
+
+#[test]
+fn the_bezier_tube_of_chapter_2_as_a_chain_of_arcs_matches_the_full_model() {
+    // scenes/ch2_bezier_tube_block.json: the S-curve of Eq. 2.10 (π/2 one way, π/2 back), cut at
+    // its inflection and into pieces of π/8: eight arcs (params::curve_arcs).
+    let (rel, ex) = chain_against_the_full_model("ch2_bezier_tube_block.json", 8);
+    // The issue's target for chained blocks is F_in ≤ 5 % RMS; measured 5.15 %: narrowly not met
+    // (docs/transfer_block.md, *Chains*). What it does reach:
+    assert!(rel < 0.055, "F_in RMS {} %", 100.0 * rel);
+    assert!(ex < 3.5e-4, "x_out RMS {ex} m");
 }

@@ -111,8 +111,8 @@ pub struct Instance {
     pub sim: Option<Simulation>,
     /// The reduced model, when `model = transfer_block` (then `sim` is None).
     pub block: Option<TransferBlock>,
-    /// The scene's stability index β (the `stability_index` output; 0 before initialisation and
-    /// for a tube that is not made of lines and arcs).
+    /// The scene's stability index β (the `stability_index` output, the transfer block's; 0 before
+    /// initialisation and where no block can be made of the scene).
     pub stability_index: f64,
     pub outputs: Outputs,
     /// [`Outputs::values`] of `outputs`, in the order of `outputs::COLUMNS`.

@@ -390,7 +390,7 @@ pub const VARIABLES: &[Variable] = &[
     real("input_smoothing", VR_INPUT_SMOOTHING, Role::Param(Param::InputSmoothing), "s", 1.0e-3, "Shortest time constant of the critically damped blend that joins the proximal path to a new input value (> 0; the blend uses max(input_smoothing, h) for a value set before a step of h): no force spike from a jump or a tiny step"),
     real("input_bandwidth", VR_INPUT_BANDWIDTH, Role::Param(Param::InputBandwidth), "Hz", 0.0, "Highest frequency the master's inputs will contain (0: not declared, quasi_static auto means dynamic)"),
     real("input_speed", VR_INPUT_SPEED, Role::Param(Param::InputSpeed), "m/s", 0.0, "Peak translation speed the master's x_in will have (for the quasi-static auto criterion's inertia test)"),
-    enumeration("model", VR_MODEL, Param::Model, &MODEL, MODEL_FULL, "Which model runs: full (the beam model) or transfer_block (the reduced model of a tube of lines and arcs, identified from the full model; docs/transfer_block.md)"),
+    enumeration("model", VR_MODEL, Param::Model, &MODEL, MODEL_FULL, "Which model runs: full (the beam model) or transfer_block (the reduced model of a tube of bends, a chain of arcs, identified from the full model; docs/transfer_block.md)"),
 ];
 
 /// The variable with value reference `vr`, if any.

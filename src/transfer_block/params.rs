@@ -6,8 +6,9 @@
 //! stiffness per length \[N/m²\]. The compliances and presliding lengths are lumped: see the module
 //! doc of [`super`] for the equations they enter.
 
-use crate::geometry::SegmentSpec;
+use crate::geometry::{Centerline, SegmentSpec};
 use crate::scene::ValidatedScene;
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 /// The identified (dimensionless) corrections of a block's physical estimates; 1 and 0 leave the
@@ -131,10 +132,10 @@ impl BlockParams {
     }
 }
 
-/// One bend of a line-and-arc tube, as [`bends`] reads it.
+/// One bend of a tube (an arc, or an arc approximating a piece of a curve), as [`bends`] reads it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bend {
-    /// Index of the arc in the tube's segments.
+    /// Index of the arc (or of the curve it approximates) in the tube's segments.
     pub segment: usize,
     /// R \[m\].
     pub radius: f64,
@@ -144,7 +145,8 @@ pub struct Bend {
     pub entry: f64,
 }
 
-/// The arcs of a tube of lines and arcs, in order; an error naming the first other segment.
+/// The arcs of a tube, in order: its arcs, and each Bézier segment approximated by arcs
+/// ([`curve_arcs`]); an error if the scene has no tube or the tube no bend.
 pub fn bends(scene: &ValidatedScene) -> Result<Vec<Bend>, String> {
     let tube = scene
         .tube
@@ -164,12 +166,21 @@ pub fn bends(scene: &ValidatedScene) -> Result<Vec<Bend>, String> {
                 });
                 straight = 0.0;
             }
-            _ => {
-                return Err(format!(
-                    "model transfer_block needs a tube of lines and arcs: segment {} is not one \
-                     (approximate a curve by arcs)",
-                    i + 1
-                ))
+            SegmentSpec::Bezier { .. } => {
+                for piece in curve_arcs(&tube.centerline, i) {
+                    match piece {
+                        CurvePiece::Straight(length) => straight += length,
+                        CurvePiece::Arc { length, angle } => {
+                            out.push(Bend {
+                                segment: i,
+                                radius: length / angle,
+                                angle,
+                                entry: straight,
+                            });
+                            straight = 0.0;
+                        }
+                    }
+                }
             }
         }
     }
@@ -177,6 +188,94 @@ pub fn bends(scene: &ValidatedScene) -> Result<Vec<Bend>, String> {
         return Err("model transfer_block needs a tube with at least one arc".into());
     }
     Ok(out)
+}
+
+/// The largest turning angle of one arc of a curve's approximation \[rad\] (see [`curve_arcs`]).
+pub const CURVE_ARC_TURN: f64 = std::f64::consts::FRAC_PI_8;
+
+/// Sample intervals over a curved segment in [`curve_arcs`].
+const CURVE_SAMPLES: usize = 1024;
+
+/// A piece of a curve's approximation by arcs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CurvePiece {
+    /// A part that does not turn (within 1e-9 rad), of this length \[m\].
+    Straight(f64),
+    /// An arc of the piece's length \[m\] and turning angle \[rad\].
+    Arc { length: f64, angle: f64 },
+}
+
+/// Segment `i` of `centerline` (a Bézier curve) as arcs, proximal to distal. The rule: the curve
+/// is cut at its inflections (where the curvature vector reverses), each part between them into
+/// the fewest pieces of equal turning angle not above [`CURVE_ARC_TURN`]; each piece is an arc
+/// of the piece's arc length L and turning angle θ (the angle between its end tangents), radius
+/// R = L/θ. The wrap angle (Σθ, the capstan's), the length and each piece's mean curvature are
+/// the curve's; the curvature's variation is resolved to pieces of π/8 (on the Bézier tube of
+/// chapter 2, 8 arcs; F_in against the full model changes by less than 0.1 % RMS from 8 to 16,
+/// docs/transfer_block.md).
+pub fn curve_arcs(centerline: &Centerline, i: usize) -> Vec<CurvePiece> {
+    let (s0, s1) = centerline.segment_range(i);
+    let h = (s1 - s0) / CURVE_SAMPLES as f64;
+    // The sample intervals (length, turning) of each part between inflections.
+    let mut parts: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+    let mut kappa_prev: Option<Vector3<f64>> = None;
+    let mut t_prev = centerline.tangent(s0);
+    for k in 0..CURVE_SAMPLES {
+        let (sa, sb) = (s0 + h * k as f64, s0 + h * (k + 1) as f64);
+        let t = centerline.tangent(sb);
+        let turn = t_prev.dot(&t).clamp(-1.0, 1.0).acos();
+        let kappa = centerline.curvature_vector(0.5 * (sa + sb));
+        if kappa_prev.is_some_and(|p| p.dot(&kappa) < 0.0) {
+            parts.push(Vec::new());
+        }
+        if kappa.norm() > 0.0 {
+            kappa_prev = Some(kappa);
+        }
+        parts.last_mut().expect("one part at least").push((h, turn));
+        t_prev = t;
+    }
+    let mut out = Vec::new();
+    for part in &parts {
+        let total: f64 = part.iter().map(|p| p.1).sum();
+        let length: f64 = part.iter().map(|p| p.0).sum();
+        if total < 1e-9 {
+            out.push(CurvePiece::Straight(length));
+            continue;
+        }
+        // (the sampled turning of a π/2 part may exceed π/2 by rounding)
+        let m = (total / CURVE_ARC_TURN - 1e-6).ceil().max(1.0);
+        let share = total / m;
+        // Walk the intervals, closing a piece each time its turning reaches the share (the
+        // interval's length split in proportion to its turning).
+        let (mut len, mut turned) = (0.0, 0.0);
+        let mut closed = 0.0;
+        for &(ds, dturn) in part {
+            let (mut ds, mut dturn) = (ds, dturn);
+            while closed + 1.0 < m && turned + dturn >= share {
+                let f = if dturn > 0.0 {
+                    (share - turned) / dturn
+                } else {
+                    1.0
+                };
+                out.push(CurvePiece::Arc {
+                    length: len + f * ds,
+                    angle: share,
+                });
+                closed += 1.0;
+                ds *= 1.0 - f;
+                dturn -= share - turned;
+                len = 0.0;
+                turned = 0.0;
+            }
+            len += ds;
+            turned += dturn;
+        }
+        out.push(CurvePiece::Arc {
+            length: len,
+            angle: turned,
+        });
+    }
+    out
 }
 
 /// The block of one bend from the scene's wire, wall and friction, the straight
@@ -227,5 +326,54 @@ pub fn from_bend(
         static_ratio: c.static_ratio,
         anisotropy_torque,
         precurvature_torque,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::{FRAC_PI_8, PI};
+
+    #[test]
+    fn the_s_curve_of_chapter_2_becomes_arcs_of_its_wrap_angle_and_length() {
+        // Eq. 2.10's S-curve after a 0.05 m line: π/2 one way, π/2 back, 0.845 m long.
+        let segments = [
+            SegmentSpec::Line { length: 0.05 },
+            SegmentSpec::Bezier {
+                control_points: [
+                    [0.05, 0.0, 0.0],
+                    [0.65, 0.0, 0.0],
+                    [0.05, -0.4, 0.0],
+                    [0.65, -0.4, 0.0],
+                ],
+            },
+        ];
+        let cl = Centerline::new(&segments).unwrap();
+        let pieces = curve_arcs(&cl, 1);
+        assert_eq!(pieces.len(), 8);
+        let (mut length, mut turn) = (0.0, 0.0);
+        for p in &pieces {
+            let CurvePiece::Arc { length: l, angle } = *p else {
+                panic!("{p:?}")
+            };
+            assert!((angle - FRAC_PI_8).abs() < 1e-3, "{angle}");
+            length += l;
+            turn += angle;
+        }
+        let (s0, s1) = cl.segment_range(1);
+        assert!((length - (s1 - s0)).abs() < 1e-9, "{length}");
+        assert!((turn - PI).abs() < 1e-3, "{turn}");
+        // The tightest pieces lie at the curvature's peaks (R = 0.111 m there), the widest at the
+        // ends and the inflection.
+        let r: Vec<f64> = pieces
+            .iter()
+            .map(|p| match *p {
+                CurvePiece::Arc { length, angle } => length / angle,
+                CurvePiece::Straight(_) => unreachable!(),
+            })
+            .collect();
+        let r_min = r.iter().cloned().fold(f64::INFINITY, f64::min);
+        assert!(r_min > 0.111 && r_min < 0.13, "{r:?}");
+        assert!(r[0] > 2.0 * r_min && r[3] > 2.0 * r_min, "{r:?}");
     }
 }
