@@ -390,7 +390,7 @@
       <Real unit="m/s" start="0"/>
     </ScalarVariable>
     <!-- index 71 -->
-    <ScalarVariable name="model" valueReference="138" description="Which model runs: full (the beam model) or transfer_block (the reduced model of a tube of lines and arcs, identified from the full model; docs/transfer_block.md)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="model" valueReference="138" description="Which model runs: full (the beam model) or transfer_block (the reduced model of a tube of bends, a chain of arcs, identified from the full model; docs/transfer_block.md)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Model" start="1"/>
     </ScalarVariable>
   </ModelVariables>
