@@ -142,6 +142,113 @@ struct Transmitted {
     path: f64,
 }
 
+/// The friction state after a step of `dt` \[s\] from the elastic predictor `trial`, for the
+/// presliding lengths `d` = (δ_a, δ_c) \[m\] and the full model's regularised friction μ·N·tanh(c_v·v)
+/// (Eq. 4.17, `c_v` \[s/m\]): the element creeps with the slip velocity v = atanh(|σ|)/c_v along σ,
+/// by implicit Euler σ_i = σ_trial,i − λ·σ_i/(|σ|·δ_i), λ = |v|·dt the creep of the step.
+/// With x = c_v·λ/dt, |σ| = tanh x and σ_i = σ_trial,i/(1 + a_i·x/tanh x), a_i = dt/(c_v·δ_i):
+/// one decreasing function of x whose root a safeguarded Newton finds. Sliding at speed v gives
+/// |σ| = tanh(c_v·v), the full model's law; c_v → ∞ the Coulomb return onto |σ| = 1.
+fn creep_return(trial: [f64; 2], d: [f64; 2], dt: f64, c_v: f64) -> [f64; 2] {
+    let a = [dt / (c_v * d[0]), dt / (c_v * d[1])];
+    let nt = trial[0].hypot(trial[1]);
+    if !(a[0] > 0.0 && a[1] > 0.0 && a[0].is_finite() && a[1].is_finite()) {
+        return coulomb_return(trial, d);
+    }
+    if nt == 0.0 {
+        return trial;
+    }
+    // x/tanh x and its derivative, by their series near 0.
+    let phi = |x: f64| -> (f64, f64) {
+        if x < 1e-4 {
+            (1.0 + x * x / 3.0, 2.0 * x / 3.0)
+        } else {
+            let t = x.tanh();
+            (x / t, (t - x * (1.0 - t * t)) / (t * t))
+        }
+    };
+    let at = |x: f64| -> ([f64; 2], f64, f64) {
+        let (p, dp) = phi(x);
+        let s = [trial[0] / (1.0 + a[0] * p), trial[1] / (1.0 + a[1] * p)];
+        let n = s[0].hypot(s[1]);
+        let t = x.tanh();
+        let dn = if n > 0.0 {
+            -(s[0] * s[0] * a[0] / (1.0 + a[0] * p) + s[1] * s[1] * a[1] / (1.0 + a[1] * p)) * dp
+                / n
+        } else {
+            0.0
+        };
+        (s, n - t, dn - (1.0 - t * t))
+    };
+    // Bracket: F(0) > 0; F(x) < 0 from where tanh x exceeds |σ_trial|/(1 + a_min·x).
+    let (mut lo, mut hi) = (0.0, 1.0);
+    while at(hi).1 > 0.0 && hi < 1e6 {
+        lo = hi;
+        hi *= 2.0;
+    }
+    let mut x = 0.5 * (lo + hi);
+    for _ in 0..60 {
+        let (_, f, df) = at(x);
+        if f > 0.0 {
+            lo = x;
+        } else {
+            hi = x;
+        }
+        if f.abs() < 1e-15 || hi - lo < 1e-15 * hi.max(1.0) {
+            break;
+        }
+        let xn = x - f / df;
+        x = if df < 0.0 && xn > lo && xn < hi {
+            xn
+        } else {
+            0.5 * (lo + hi)
+        };
+    }
+    let (s, _, _) = at(x);
+    // Rounding: inside the unit disc.
+    let n = s[0].hypot(s[1]).max(1.0);
+    [s[0] / n, s[1] / n]
+}
+
+/// The Coulomb return: the elastic predictor `trial` inside the unit disc, else returned onto it
+/// along the physical slip (σ_i = σ_trial,i/(1 + λ/δ_i), λ ≥ 0 the plastic slip \[m\]).
+fn coulomb_return(trial: [f64; 2], d: [f64; 2]) -> [f64; 2] {
+    if trial[0].hypot(trial[1]) <= 1.0 {
+        return trial;
+    }
+    if trial[0] == 0.0 || trial[1] == 0.0 {
+        // Sliding along one direction only: the return is a clamp.
+        return [trial[0].clamp(-1.0, 1.0), trial[1].clamp(-1.0, 1.0)];
+    }
+    // F(λ) = 1/|σ(λ)| − 1 is exactly linear in λ when one component dominates (and
+    // concave otherwise): Newton from λ = 0 reaches its root in a few steps.
+    let mut lambda = 0.0;
+    for _ in 0..30 {
+        let (mut n2, mut dn2) = (0.0, 0.0);
+        for i in 0..2 {
+            let f = 1.0 + lambda / d[i];
+            let si = trial[i] / f;
+            n2 += si * si;
+            dn2 -= 2.0 * si * si / (f * d[i]);
+        }
+        let inv = 1.0 / n2.sqrt();
+        let f = inv - 1.0;
+        let df = -0.5 * inv * dn2 / n2;
+        let step = -f / df;
+        lambda = (lambda + step).max(0.0);
+        if f.abs() < 1e-14 {
+            break;
+        }
+    }
+    let sig = [
+        trial[0] / (1.0 + lambda / d[0]),
+        trial[1] / (1.0 + lambda / d[1]),
+    ];
+    // Rounding: back onto the unit disc.
+    let n = sig[0].hypot(sig[1]).max(1.0);
+    [sig[0] / n, sig[1] / n]
+}
+
 impl Chain {
     pub fn new(blocks: Vec<BlockParams>, tip: TipLoad) -> Result<Chain, String> {
         if blocks.is_empty() {
@@ -258,12 +365,14 @@ impl Chain {
     /// physical slip (σ_i = σ_trial,i/(1 + λ/δ_i), λ ≥ 0 the plastic slip \[m\]). In sliding the
     /// friction so points along the slip velocity: σ_a = v_a/√(v_a² + v_c²), the ζ of Eq. 5.14.
     /// Circumferentially the elastic part is the wire rolling up the tube wall before it slides.
+    #[allow(clippy::too_many_arguments)]
     fn updated_sigma(
         &self,
         old: &[[f64; 2]],
         dx_in: f64,
         dx: f64,
         dphi: f64,
+        dt: f64,
         out: &mut Vec<[f64; 2]>,
     ) {
         out.clear();
@@ -272,42 +381,7 @@ impl Chain {
             let du = (1.0 - e.weight) * dx_in + e.weight * dx;
             let d = [b.presliding_axial, b.presliding_circumferential];
             let trial = [s[0] + du / d[0], s[1] + b.wire_radius * dphi / d[1]];
-            if trial[0].hypot(trial[1]) <= 1.0 {
-                out.push(trial);
-                continue;
-            }
-            if trial[0] == 0.0 || trial[1] == 0.0 {
-                // Sliding along one direction only: the return is a clamp.
-                out.push([trial[0].clamp(-1.0, 1.0), trial[1].clamp(-1.0, 1.0)]);
-                continue;
-            }
-            // F(λ) = 1/|σ(λ)| − 1 is exactly linear in λ when one component dominates (and
-            // concave otherwise): Newton from λ = 0 reaches its root in a few steps.
-            let mut lambda = 0.0;
-            for _ in 0..30 {
-                let (mut n2, mut dn2) = (0.0, 0.0);
-                for i in 0..2 {
-                    let f = 1.0 + lambda / d[i];
-                    let si = trial[i] / f;
-                    n2 += si * si;
-                    dn2 -= 2.0 * si * si / (f * d[i]);
-                }
-                let inv = 1.0 / n2.sqrt();
-                let f = inv - 1.0;
-                let df = -0.5 * inv * dn2 / n2;
-                let step = -f / df;
-                lambda = (lambda + step).max(0.0);
-                if f.abs() < 1e-14 {
-                    break;
-                }
-            }
-            let sig = [
-                trial[0] / (1.0 + lambda / d[0]),
-                trial[1] / (1.0 + lambda / d[1]),
-            ];
-            // Rounding: back onto the unit disc.
-            let n = sig[0].hypot(sig[1]).max(1.0);
-            out.push([sig[0] / n, sig[1] / n]);
+            out.push(creep_return(trial, d, dt, b.friction_regularisation));
         }
     }
 
@@ -322,6 +396,7 @@ impl Chain {
         th_in: f64,
         x: f64,
         phi: f64,
+        dt: f64,
         buf: &mut Vec<[f64; 2]>,
     ) -> [f64; 2] {
         self.updated_sigma(
@@ -329,6 +404,7 @@ impl Chain {
             x_in - st.x_in,
             x - st.x_out,
             phi - st.theta_out,
+            dt,
             buf,
         );
         let tr = self.transmit(self.tip.force(x), buf);
@@ -348,19 +424,26 @@ impl Chain {
     /// Starting from the rigid guess (the tip follows the input's increment), or, with `snap`,
     /// from tip angles beyond the current one toward the input's (the branch a folded
     /// equilibrium jumps to).
-    fn solve(&self, st: &ChainState, x_in: f64, th_in: f64, snap: bool) -> Option<(f64, f64)> {
+    fn solve(
+        &self,
+        st: &ChainState,
+        x_in: f64,
+        th_in: f64,
+        dt: f64,
+        snap: bool,
+    ) -> Option<(f64, f64)> {
         let x0 = st.x_out + (x_in - st.x_in);
         if !snap {
             // The predictor: the tip follows the input's increments (sliding), else it stays.
             let phi_p = st.theta_out + (th_in - st.theta_in);
             return self
-                .newton(st, x_in, th_in, x0, phi_p)
-                .or_else(|| self.newton(st, x_in, th_in, st.x_out, st.theta_out));
+                .newton(st, x_in, th_in, dt, x0, phi_p)
+                .or_else(|| self.newton(st, x_in, th_in, dt, st.x_out, st.theta_out));
         }
         let dir = if th_in >= st.theta_out { 1.0 } else { -1.0 };
         (1..=SNAP_GUESSES).find_map(|j| {
             let phi0 = st.theta_out + dir * SNAP_SPACING * j as f64;
-            self.newton(st, x_in, th_in, x0, phi0)
+            self.newton(st, x_in, th_in, dt, x0, phi0)
         })
     }
 
@@ -371,12 +454,13 @@ impl Chain {
         st: &ChainState,
         x_in: f64,
         th_in: f64,
+        dt: f64,
         x0: f64,
         phi0: f64,
     ) -> Option<(f64, f64)> {
         let mut buf = Vec::with_capacity(self.elements.len());
         let (mut x, mut phi) = (x0, phi0);
-        let mut r = self.residual(st, x_in, th_in, x, phi, &mut buf);
+        let mut r = self.residual(st, x_in, th_in, x, phi, dt, &mut buf);
         let norm = |r: &[f64; 2]| r[0].abs().max(r[1].abs());
         for _ in 0..MAX_ITERATIONS {
             if norm(&r) < TOLERANCE {
@@ -384,8 +468,8 @@ impl Chain {
             }
             let hx = 1e-9 * (1.0 + x.abs());
             let hp = 1e-9 * (1.0 + phi.abs());
-            let rx = self.residual(st, x_in, th_in, x + hx, phi, &mut buf);
-            let rp = self.residual(st, x_in, th_in, x, phi + hp, &mut buf);
+            let rx = self.residual(st, x_in, th_in, x + hx, phi, dt, &mut buf);
+            let rp = self.residual(st, x_in, th_in, x, phi + hp, dt, &mut buf);
             let j = [
                 [(rx[0] - r[0]) / hx, (rp[0] - r[0]) / hp],
                 [(rx[1] - r[1]) / hx, (rp[1] - r[1]) / hp],
@@ -399,7 +483,7 @@ impl Chain {
             let mut lambda = 1.0;
             loop {
                 let (xt, pt) = (x + lambda * dx, phi + lambda * dp);
-                let rt = self.residual(st, x_in, th_in, xt, pt, &mut buf);
+                let rt = self.residual(st, x_in, th_in, xt, pt, dt, &mut buf);
                 if norm(&rt).is_finite() && norm(&rt) < (1.0 - 0.25 * lambda) * norm(&r) {
                     (x, phi, r) = (xt, pt, rt);
                     break;
@@ -439,7 +523,7 @@ impl Chain {
         dt: f64,
         depth: usize,
     ) -> Result<(), String> {
-        if let Some((x, phi)) = self.solve(st, x_in, th_in, false) {
+        if let Some((x, phi)) = self.solve(st, x_in, th_in, dt, false) {
             self.commit(st, x_in, th_in, x, phi, dt);
             return Ok(());
         }
@@ -449,7 +533,7 @@ impl Chain {
             return self.advance_inner(st, x_in, th_in, 0.5 * dt, depth + 1);
         }
         // The equilibrium ends here (a fold): the tip snaps to the next branch.
-        match self.solve(st, x_in, th_in, true) {
+        match self.solve(st, x_in, th_in, dt, true) {
             Some((x, phi)) => {
                 self.commit(st, x_in, th_in, x, phi, dt);
                 st.whipped = true;
@@ -466,7 +550,7 @@ impl Chain {
     fn commit(&self, st: &mut ChainState, x_in: f64, th_in: f64, x: f64, phi: f64, dt: f64) {
         let (dx, dphi) = (x - st.x_out, phi - st.theta_out);
         let mut sigma = Vec::with_capacity(self.elements.len());
-        self.updated_sigma(&st.sigma, x_in - st.x_in, dx, dphi, &mut sigma);
+        self.updated_sigma(&st.sigma, x_in - st.x_in, dx, dphi, dt, &mut sigma);
         let tr = self.transmit(self.tip.force(x), &sigma);
         let work = (self.tip.force(x) - tr.f_in) * dx + tr.torque * dphi;
         st.friction_energy += work.max(0.0);
@@ -517,6 +601,7 @@ mod tests {
             presliding_axial: 1e-5,
             presliding_circumferential: 1e-5,
             torsional_stiffness: 1.7e-3,
+            friction_regularisation: f64::INFINITY,
             bending_friction: 0.0,
             static_ratio: 1.0,
             anisotropy_torque: 0.0,

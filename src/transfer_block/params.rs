@@ -46,6 +46,10 @@ impl Default for Corrections {
 /// identification scales it.
 pub const PRESLIDING_LENGTH: f64 = 1e-6;
 
+fn coulomb() -> f64 {
+    f64::INFINITY
+}
+
 /// Everything one bend's block needs, SI.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct BlockParams {
@@ -67,6 +71,10 @@ pub struct BlockParams {
     pub presliding_circumferential: f64,
     /// Torsional stiffness k_t between the proximal end and the tip \[N·m/rad\] > 0.
     pub torsional_stiffness: f64,
+    /// The friction regularisation c_v \[s/m\] > 0 of the full model's μ·N·tanh(c_v·v) (Eq. 4.17):
+    /// the elements creep at v = atanh(|σ|)/c_v; f64::INFINITY for Coulomb friction.
+    #[serde(default = "coulomb")]
+    pub friction_regularisation: f64,
     /// Friction not carried by tension: μ times the contact force of bending the wire into the
     /// bend \[N\] ≥ 0.
     pub bending_friction: f64,
@@ -94,6 +102,12 @@ impl BlockParams {
             ("torsional_stiffness", self.torsional_stiffness, "N.m/rad"),
             ("static_ratio", self.static_ratio, "1"),
         ];
+        if !(self.friction_regularisation > 0.0) {
+            return Err(format!(
+                "transfer block: friction_regularisation = {} s/m must be > 0",
+                self.friction_regularisation
+            ));
+        }
         for (name, v, unit) in positive {
             if !(v.is_finite() && v > 0.0) {
                 return Err(format!(
@@ -322,6 +336,7 @@ pub fn from_bend(
         // The twist winds up over the straight before the bend and half the arc
         // (L_eff ≈ 0.28 m on the thesis' tube, docs/VALIDATION.md).
         torsional_stiffness: w.gj / (torsion_length + 0.5 * l_arc).max(1e-6),
+        friction_regularisation: scene.contact.c_v,
         bending_friction,
         static_ratio: c.static_ratio,
         anisotropy_torque,
