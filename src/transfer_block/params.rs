@@ -40,11 +40,13 @@ impl Default for Corrections {
     }
 }
 
-/// The axial presliding length the Maxwell-slip element starts from \[m\]: the full model's
-/// friction is regularised (μ·F_n·tanh(c_v·v), Eq. 4.17) and has no presliding displacement of
-/// its own along the wire, so a short length keeps the element close to that law; the
-/// identification scales it.
-pub const PRESLIDING_LENGTH: f64 = 1e-6;
+/// The axial presliding length the Maxwell-slip element starts from \[m\]: the elastic travel
+/// along the wire before the element slides, in series with the full model's regularised
+/// friction (μ·F_n·tanh(c_v·v), Eq. 4.17), which the element follows as it creeps. 30 µm is
+/// chosen on the default scene (translation F_in against the full model: 1.62 % RMS at 1 µm,
+/// 0.90 % at 20 µm, 0.97 % at 30 µm, 1.34 % at 50 µm, docs/transfer_block.md); the table's
+/// `presliding` factor scales it (1 at every point: not identified).
+pub const PRESLIDING_LENGTH: f64 = 30e-6;
 
 fn coulomb() -> f64 {
     f64::INFINITY
