@@ -10,8 +10,13 @@ Latin hypercube, cases paired by case_index). Per case:
 - wrap: the steady-sliding ln(F_in/F_out) over mu*theta, both directions averaged;
 - compliance: the least-squares slope of x_out - x_in over the mean tension of the bend,
   F_out*(e^a - 1)/a with a = ln(F_in/F_out), against theta/(R k);
-- rolling: the elastic rolling stiffness r_o^2 T theta/(r_a - r_o) over the least-squares slope of
-  M_in against theta_out (rotation run);
+- rolling: the factor on delta_c = mu (r_a - r_o) that minimises the block's M_in RMS against the
+  full model's rotation run, the block simulated by the FMU itself (model = transfer_block, the
+  point's corrections as a one-entry table in the extracted FMU's resources): a scan of 25
+  values from 0.5 to 4 and a golden-section search about the best (the elements creep with the
+  regularised friction, so the torque is no elastic secant); the secant estimate, the elastic
+  rolling stiffness r_o^2 T theta/(r_a - r_o) over the least-squares slope of M_in against
+  theta_out, is printed beside it;
 - static_ratio: F_in/F_out at t = 0; presliding: 1 (not identified).
 The wall stiffness k, the wire diameter and k_sp are the default scene's (the studies do not
 sweep them)."""
@@ -23,6 +28,9 @@ from pathlib import Path
 
 import numpy as np
 import pyarrow.parquet as pq
+
+ROTATION = {"shape": "sine", "axis": "rotation", "amplitude": math.pi / 2, "frequency": 2.0}
+STEP, STOP, T_MIN_ROT = 1e-3, 1.0, 0.25
 
 K_WALL = 2.0e4  # N/m^2, the default scene's wall stiffness
 R_O = 0.25e-3  # m, the default scene's wire radius
@@ -77,17 +85,72 @@ def fit_case(p, tr, rot):
     return point, corr
 
 
+def block_m_in_error(unzipdir, p, point, corr, rot, rolling):
+    """The block's M_in relative RMS against the full model's rotation run `rot` with the
+    corrections `corr` but `rolling`."""
+    from instrument_in_tube_studies.case import profile, simulate
+
+    table = {"description": "one point of the rolling fit",
+             "entries": [{"point": point, "corrections": dict(corr, rolling=float(rolling))}]}
+    (Path(unzipdir) / "resources" / "transfer_block_table.json").write_text(json.dumps(table))
+    n = int(round(STOP / STEP))
+    t = np.arange(n + 1) * STEP
+    x_in, th_in, _, _ = profile(ROTATION, t, 2 * R_O)
+    sv = {"model": 2, "input_interpolation": 2}
+    sv.update({k: p[k] for k in ("bend_radius", "bend_angle", "tube_inner_radius", "E", "mu",
+                                 "spring_extension")})
+    r = simulate(unzipdir, n, STEP, x_in, th_in, sv, ["M_in"], [])
+    m_full = np.interp(r["time"], rot["time"], rot["M_in"])
+    sel = r["time"] > T_MIN_ROT
+    return math.sqrt(np.mean((r["M_in"][sel] - m_full[sel]) ** 2) / np.mean(m_full[sel] ** 2))
+
+
+def fit_rolling(unzipdir, p, point, corr, rot):
+    """The rolling factor minimising the block's M_in RMS (scan, then golden section)."""
+    err = lambda r: block_m_in_error(unzipdir, p, point, corr, rot, r)  # noqa: E731
+    grid = np.exp(np.linspace(math.log(0.5), math.log(4.0), 25))
+    e = [err(r) for r in grid]
+    i = int(np.argmin(e))
+    lo, hi = math.log(grid[max(i - 1, 0)]), math.log(grid[min(i + 1, len(grid) - 1)])
+    g = (math.sqrt(5) - 1) / 2
+    a, b = hi - g * (hi - lo), lo + g * (hi - lo)
+    fa, fb = err(math.exp(a)), err(math.exp(b))
+    for _ in range(12):
+        if fa < fb:
+            hi, b, fb = b, a, fa
+            a = hi - g * (hi - lo)
+            fa = err(math.exp(a))
+        else:
+            lo, a, fa = a, b, fb
+            b = lo + g * (hi - lo)
+            fb = err(math.exp(b))
+    best = min([(e[i], grid[i]), (fa, math.exp(a)), (fb, math.exp(b))])
+    return best[1], best[0]
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("translation", type=Path)
     ap.add_argument("rotation", type=Path)
     ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parent.parent / "resources"
                     / "transfer_block_table.json")
+    ap.add_argument("--fmu", type=Path, default=None,
+                    help="the packed FMU whose block the rolling fit runs (default: the studies')")
     a = ap.parse_args()
+    import tempfile
+
+    from fmpy import extract
+    from instrument_in_tube_studies.spec import default_fmu
+
+    unzipdir = tempfile.mkdtemp(prefix="tb_fit_")
+    extract(str(a.fmu or default_fmu()), unzipdir=unzipdir)
     tr, rot = cases(a.translation), cases(a.rotation)
     entries = []
     for k in sorted(set(tr) & set(rot)):
         point, corr = fit_case(tr[k][0], tr[k][1], rot[k][1])
+        secant = corr["rolling"]
+        corr["rolling"], e = fit_rolling(unzipdir, tr[k][0], point, corr, rot[k][1])
+        print(f"case {k}: rolling {corr['rolling']:.4g} (M_in RMS {100 * e:.2f} %; secant {secant:.4g})")
         if not all(math.isfinite(v) and v > 0 for v in corr.values()):
             print(f"case {k}: skipped, a correction is not positive: {corr}")
             continue
