@@ -7,7 +7,7 @@
 //! model's beam. Validity and measured accuracy: docs/transfer_block.md.
 //!
 //! Per bend i (radius R, wrap angle θ, friction μ, wire radius r_o), from the tip back, with the
-//! Dahl state σ_i = (σ_a, σ_c) of the wire's slip at the wall (|σ| ≤ 1):
+//! friction state σ_i = (σ_a, σ_c) of the wire's slip at the wall (|σ| ≤ 1):
 //!
 //! * **capstan** (Eq. 4.22): T_prox = g·T_dist·e^{−μθσ_a} − F_b·σ_a, so that in steady sliding
 //!   ln(F_in/F_out) = ∓μθ (pushing/retracting); F_b is the friction of the contact forces that
@@ -15,8 +15,11 @@
 //! * **rotation reduces it** (Eqs. 5.11–5.14): σ follows the direction of the slip velocity
 //!   (v_a, v_c = r_o·ω), so in steady combined motion σ_a = v_a/√(v_a² + v_c²) = ζ, the axial share
 //!   of the slip velocity;
-//! * **presliding** (Dahl): σ ← (σ + q)/(1 + |q|) for the slip increment q = (Δx/δ_a, r_o·Δφ/δ_c),
-//!   implicit Euler of dσ = dq − |dq|·σ: stick and hysteresis at reversals, the backlash;
+//! * **presliding and creep**: σ ← the elastic predictor σ + q for the slip increment q =
+//!   (Δx/δ_a, r_o·Δφ/δ_c), less the creep of the full model's regularised friction μ·N·tanh(c_v·v)
+//!   (Eq. 4.17: the element slides at v = atanh(|σ|)/c_v along σ, implicit Euler over the
+//!   sub-step): stick and hysteresis at reversals, the rolling wire's loop, |σ| = tanh(c_v·v) in
+//!   steady sliding;
 //! * **torque** μ·r_o·(T̄·θ + F_b/μ)·σ_c, T̄ the bend's mean tension (the normal force T/R per
 //!   length over the arc Rθ);
 //! * **compliance**: F_in = F_ref + K·(x_out − x_in) (the elastic depth of the wire in the wall,

@@ -361,9 +361,9 @@ impl Chain {
 
     /// The Maxwell-slip update of every element's friction state for the input's increment
     /// `dx_in` and the tip's slip (dx, dφ): the element slides by du = (1 − w)·dx_in + w·dx; an
-    /// elastic predictor σ + q with q = (du/δ_a, r_o·dφ/δ_c), returned onto |σ| ≤ 1 along the
-    /// physical slip (σ_i = σ_trial,i/(1 + λ/δ_i), λ ≥ 0 the plastic slip \[m\]). In sliding the
-    /// friction so points along the slip velocity: σ_a = v_a/√(v_a² + v_c²), the ζ of Eq. 5.14.
+    /// elastic predictor σ + q with q = (du/δ_a, r_o·dφ/δ_c), less the creep over `dt` \[s\]
+    /// ([`creep_return`]; the Coulomb return onto |σ| ≤ 1 for c_v = ∞). In sliding the friction
+    /// so points along the slip velocity: σ_a = v_a/√(v_a² + v_c²), the ζ of Eq. 5.14.
     /// Circumferentially the elastic part is the wire rolling up the tube wall before it slides.
     #[allow(clippy::too_many_arguments)]
     fn updated_sigma(

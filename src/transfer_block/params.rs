@@ -104,7 +104,7 @@ impl BlockParams {
             ("torsional_stiffness", self.torsional_stiffness, "N.m/rad"),
             ("static_ratio", self.static_ratio, "1"),
         ];
-        if !(self.friction_regularisation > 0.0) {
+        if self.friction_regularisation.is_nan() || self.friction_regularisation <= 0.0 {
             return Err(format!(
                 "transfer block: friction_regularisation = {} s/m must be > 0",
                 self.friction_regularisation
