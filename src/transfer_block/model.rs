@@ -146,65 +146,70 @@ struct Transmitted {
 /// presliding lengths `d` = (δ_a, δ_c) \[m\] and the full model's regularised friction μ·N·tanh(c_v·v)
 /// (Eq. 4.17, `c_v` \[s/m\]): the element creeps with the slip velocity v = atanh(|σ|)/c_v along σ,
 /// by implicit Euler σ_i = σ_trial,i − λ·σ_i/(|σ|·δ_i), λ = |v|·dt the creep of the step.
-/// With x = c_v·λ/dt, |σ| = tanh x and σ_i = σ_trial,i/(1 + a_i·x/tanh x), a_i = dt/(c_v·δ_i):
-/// one decreasing function of x whose root a safeguarded Newton finds. Sliding at speed v gives
-/// |σ| = tanh(c_v·v), the full model's law; c_v → ∞ the Coulomb return onto |σ| = 1.
+/// With x = c_v·λ/dt, |σ| = tanh x and σ_i = σ_trial,i·tanh x/(tanh x + a_i·x), a_i =
+/// dt/(c_v·δ_i), so x is the root of H(x) = Σ σ_trial,i²/(tanh x + a_i·x)² − 1, decreasing in x:
+/// Newton from the one-dimensional root (tanh x + a·x = |σ_trial|, concave, reached from below),
+/// kept inside a bracket. Sliding at speed v gives |σ| = tanh(c_v·v), the full model's law;
+/// c_v → ∞ the Coulomb return onto |σ| = 1.
 fn creep_return(trial: [f64; 2], d: [f64; 2], dt: f64, c_v: f64) -> [f64; 2] {
     let a = [dt / (c_v * d[0]), dt / (c_v * d[1])];
-    let nt = trial[0].hypot(trial[1]);
     if !(a[0] > 0.0 && a[1] > 0.0 && a[0].is_finite() && a[1].is_finite()) {
         return coulomb_return(trial, d);
     }
-    if nt == 0.0 {
+    let q = [trial[0] * trial[0], trial[1] * trial[1]];
+    let n2 = q[0] + q[1];
+    if n2 == 0.0 {
         return trial;
     }
-    // x/tanh x and its derivative, by their series near 0.
-    let phi = |x: f64| -> (f64, f64) {
-        if x < 1e-4 {
-            (1.0 + x * x / 3.0, 2.0 * x / 3.0)
-        } else {
-            let t = x.tanh();
-            (x / t, (t - x * (1.0 - t * t)) / (t * t))
-        }
-    };
-    let at = |x: f64| -> ([f64; 2], f64, f64) {
-        let (p, dp) = phi(x);
-        let s = [trial[0] / (1.0 + a[0] * p), trial[1] / (1.0 + a[1] * p)];
-        let n = s[0].hypot(s[1]);
+    let nt = n2.sqrt();
+    // The one-dimensional root with the share-weighted a: tanh x + a·x = |σ_trial|.
+    let a1 = (q[0] * a[0] + q[1] * a[1]) / n2;
+    let mut x = nt / (1.0 + a1);
+    for _ in 0..8 {
         let t = x.tanh();
-        let dn = if n > 0.0 {
-            -(s[0] * s[0] * a[0] / (1.0 + a[0] * p) + s[1] * s[1] * a[1] / (1.0 + a[1] * p)) * dp
-                / n
-        } else {
-            0.0
-        };
-        (s, n - t, dn - (1.0 - t * t))
-    };
-    // Bracket: F(0) > 0; F(x) < 0 from where tanh x exceeds |σ_trial|/(1 + a_min·x).
-    let (mut lo, mut hi) = (0.0, 1.0);
-    while at(hi).1 > 0.0 && hi < 1e6 {
-        lo = hi;
-        hi *= 2.0;
+        let h = t + a1 * x - nt;
+        x -= h / (1.0 - t * t + a1);
+        if h.abs() < 1e-14 * nt {
+            break;
+        }
     }
-    let mut x = 0.5 * (lo + hi);
-    for _ in 0..60 {
-        let (_, f, df) = at(x);
-        if f > 0.0 {
+    // H(x) between the bounds tanh x + a_max·x ≥ |σ_trial| ≥ tanh x + a_min·x... of its root.
+    let (mut lo, mut hi) = (0.0, nt / a[0].min(a[1]));
+    let h_of = |x: f64| -> (f64, f64) {
+        let t = x.tanh();
+        let dt_dx = 1.0 - t * t;
+        let (mut h, mut dh) = (-1.0, 0.0);
+        for i in 0..2 {
+            let g = t + a[i] * x;
+            let w = q[i] / (g * g);
+            h += w;
+            dh -= 2.0 * w * (dt_dx + a[i]) / g;
+        }
+        (h, dh)
+    };
+    x = x.clamp(lo, hi);
+    for _ in 0..40 {
+        let (h, dh) = h_of(x);
+        if h.abs() < 1e-13 {
+            break;
+        }
+        if h > 0.0 {
             lo = x;
         } else {
             hi = x;
         }
-        if f.abs() < 1e-15 || hi - lo < 1e-15 * hi.max(1.0) {
-            break;
-        }
-        let xn = x - f / df;
-        x = if df < 0.0 && xn > lo && xn < hi {
+        let xn = x - h / dh;
+        x = if dh < 0.0 && xn > lo && xn < hi {
             xn
         } else {
             0.5 * (lo + hi)
         };
+        if hi - lo < 1e-15 * hi {
+            break;
+        }
     }
-    let (s, _, _) = at(x);
+    let t = x.tanh();
+    let s = [trial[0] * t / (t + a[0] * x), trial[1] * t / (t + a[1] * x)];
     // Rounding: inside the unit disc.
     let n = s[0].hypot(s[1]).max(1.0);
     [s[0] / n, s[1] / n]
@@ -725,6 +730,22 @@ mod tests {
             let states = run(&chain, 1.0, |t| (0.0, std::f64::consts::TAU * t));
             let (_, st) = states.last().unwrap();
             assert_eq!(st.whipped, whips, "beta = {}", chain.stability_index());
+        }
+    }
+
+    #[test]
+    fn a_creeping_element_slides_by_the_regularised_law() {
+        // Steady slip at v: |σ| → tanh(c_v·v) along the slip, whatever the presliding lengths.
+        let (c_v, dt, d) = (1e3, 1e-3, [3e-5, 7e-4]);
+        for v in [2e-4, 1e-3, 5e-3] {
+            let mut s = [0.0, 0.0];
+            for _ in 0..20_000 {
+                let trial = [s[0] + v * 0.6 * dt / d[0], s[1] + v * 0.8 * dt / d[1]];
+                s = creep_return(trial, d, dt, c_v);
+            }
+            let n = s[0].hypot(s[1]);
+            assert!((n - (c_v * v).tanh()).abs() < 1e-9, "v {v}: |sigma| {n}");
+            assert!((s[0] / n - 0.6).abs() < 1e-9, "direction {s:?}");
         }
     }
 
