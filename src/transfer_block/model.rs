@@ -164,8 +164,10 @@ fn creep_return(trial: [f64; 2], d: [f64; 2], dt: f64, c_v: f64) -> [f64; 2] {
     let nt = n2.sqrt();
     // The one-dimensional root with the share-weighted a: tanh x + a·x = |σ_trial|.
     let a1 = (q[0] * a[0] + q[1] * a[1]) / n2;
-    let mut x = nt / (1.0 + a1);
-    for _ in 0..8 {
+    // Both starts are below the root (tanh x ≤ x, tanh x < 1): Newton on the concave function
+    // climbs to it from below.
+    let mut x = (nt / (1.0 + a1)).max((nt - 1.0) / a1);
+    for _ in 0..12 {
         let t = x.tanh();
         let h = t + a1 * x - nt;
         x -= h / (1.0 - t * t + a1);
@@ -173,7 +175,12 @@ fn creep_return(trial: [f64; 2], d: [f64; 2], dt: f64, c_v: f64) -> [f64; 2] {
             break;
         }
     }
-    // H(x) between the bounds tanh x + a_max·x ≥ |σ_trial| ≥ tanh x + a_min·x... of its root.
+    if q[0] == 0.0 || q[1] == 0.0 {
+        // One direction: that root is the return.
+        let t = x.tanh();
+        return [trial[0] * t / (t + a1 * x), trial[1] * t / (t + a1 * x)];
+    }
+    // The root of H lies in (0, |σ_trial|/a_min].
     let (mut lo, mut hi) = (0.0, nt / a[0].min(a[1]));
     let h_of = |x: f64| -> (f64, f64) {
         let t = x.tanh();
@@ -467,22 +474,32 @@ impl Chain {
         let (mut x, mut phi) = (x0, phi0);
         let mut r = self.residual(st, x_in, th_in, x, phi, dt, &mut buf);
         let norm = |r: &[f64; 2]| r[0].abs().max(r[1].abs());
+        // The Jacobian is kept while full steps succeed (the chord method: the creeping
+        // elements make the residual smooth) and evaluated afresh where a step must be damped.
+        let mut jac: Option<[[f64; 2]; 2]> = None;
         for _ in 0..MAX_ITERATIONS {
             if norm(&r) < TOLERANCE {
                 return Some((x, phi));
             }
-            let hx = 1e-9 * (1.0 + x.abs());
-            let hp = 1e-9 * (1.0 + phi.abs());
-            let rx = self.residual(st, x_in, th_in, x + hx, phi, dt, &mut buf);
-            let rp = self.residual(st, x_in, th_in, x, phi + hp, dt, &mut buf);
-            let j = [
-                [(rx[0] - r[0]) / hx, (rp[0] - r[0]) / hp],
-                [(rx[1] - r[1]) / hx, (rp[1] - r[1]) / hp],
-            ];
+            let fresh = jac.is_none();
+            let j = match jac {
+                Some(j) => j,
+                None => {
+                    let hx = 1e-9 * (1.0 + x.abs());
+                    let hp = 1e-9 * (1.0 + phi.abs());
+                    let rx = self.residual(st, x_in, th_in, x + hx, phi, dt, &mut buf);
+                    let rp = self.residual(st, x_in, th_in, x, phi + hp, dt, &mut buf);
+                    [
+                        [(rx[0] - r[0]) / hx, (rp[0] - r[0]) / hp],
+                        [(rx[1] - r[1]) / hx, (rp[1] - r[1]) / hp],
+                    ]
+                }
+            };
             let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
             if !(det.is_finite() && det.abs() > 1e-300) {
                 return None;
             }
+            jac = Some(j);
             let dx = -(j[1][1] * r[0] - j[0][1] * r[1]) / det;
             let dp = -(j[0][0] * r[1] - j[1][0] * r[0]) / det;
             let mut lambda = 1.0;
@@ -491,6 +508,14 @@ impl Chain {
                 let rt = self.residual(st, x_in, th_in, xt, pt, dt, &mut buf);
                 if norm(&rt).is_finite() && norm(&rt) < (1.0 - 0.25 * lambda) * norm(&r) {
                     (x, phi, r) = (xt, pt, rt);
+                    if lambda < 1.0 {
+                        jac = None;
+                    }
+                    break;
+                }
+                if !fresh {
+                    // An old Jacobian that does not descend: evaluate it afresh.
+                    jac = None;
                     break;
                 }
                 lambda *= 0.5;
