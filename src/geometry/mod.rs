@@ -935,4 +935,4 @@ fn compute_plane_normal(segs: &[Segment]) -> Option<V3> {
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

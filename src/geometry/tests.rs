@@ -16,7 +16,8 @@ fn arc(radius: f64, angle: f64, bend: [f64; 3]) -> SegmentSpec {
     }
 }
 
-fn thesis() -> Centerline {
+/// The thesis' Bézier tube of §2.3.1 (Eq. 2.10) after a 0.05 m entry line.
+pub(crate) fn thesis() -> Centerline {
     Centerline::new(&[
         line(0.05),
         SegmentSpec::Bezier {

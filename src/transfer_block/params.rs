@@ -354,18 +354,7 @@ mod tests {
     #[test]
     fn the_s_curve_of_chapter_2_becomes_arcs_of_its_wrap_angle_and_length() {
         // Eq. 2.10's S-curve after a 0.05 m line: π/2 one way, π/2 back, 0.845 m long.
-        let segments = [
-            SegmentSpec::Line { length: 0.05 },
-            SegmentSpec::Bezier {
-                control_points: [
-                    [0.05, 0.0, 0.0],
-                    [0.65, 0.0, 0.0],
-                    [0.05, -0.4, 0.0],
-                    [0.65, -0.4, 0.0],
-                ],
-            },
-        ];
-        let cl = Centerline::new(&segments).unwrap();
+        let cl = crate::geometry::tests::thesis();
         let pieces = curve_arcs(&cl, 1);
         assert_eq!(pieces.len(), 8);
         let (mut length, mut turn) = (0.0, 0.0);
