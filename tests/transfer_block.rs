@@ -188,10 +188,10 @@ fn rotation_matches_the_full_model_on_the_default_scene() {
         100.0 * e / s,
         dth
     );
-    // The target M_in ≤ 5 %: measured 5.00 % (the elements creep with the regularised
-    // friction, docs/transfer_block.md); the margin is the table's.
-    assert!(e / s < 0.055, "M_in RMS {} %", 100.0 * e / s);
-    assert!(dth < 0.02, "theta_out {dth} rad");
+    // The target M_in ≤ 5 %: measured 1.68 % (the elements creep with the regularised
+    // friction, docs/transfer_block.md).
+    assert!(e / s < 0.03, "M_in RMS {} %", 100.0 * e / s);
+    assert!(dth < 0.01, "theta_out {dth} rad");
 }
 
 #[test]

@@ -3,7 +3,9 @@
 //! clearance r_a − r_o \[m\], bending stiffness EI \[N·m²\], μ, tip preload \[N\]), shipped as
 //! `resources/transfer_block_table.json` and read at initialisation. A bend between the points
 //! takes the inverse-distance-weighted mean of the points' corrections in the coordinates
-//! ln R, θ, ln clearance, ln EI, μ/0.1, ln(1 + preload/1 N).
+//! ln R, θ, ln clearance, ln EI, μ/0.1, ln(1 + preload/1 N), except the rolling factor: the block's
+//! torque is the most sensitive to it, and it follows a least-squares plane in those coordinates
+//! better than the inverse-distance mean (docs/transfer_block.md, *Held-out accuracy*).
 
 use super::params::{bends, Corrections};
 use crate::scene::ValidatedScene;
@@ -136,10 +138,39 @@ impl Table {
         Corrections {
             compliance: sum[0] / wsum,
             presliding: sum[1] / wsum,
-            rolling: sum[2] / wsum,
+            rolling: self.rolling_plane(&x).unwrap_or(sum[2] / wsum),
             static_ratio: sum[3] / wsum,
             wrap: sum[4] / wsum,
         }
+    }
+
+    /// The rolling factor at coordinates `x` on the least-squares plane through the entries
+    /// (r = c_0 + Σ c_i·x_i), clamped to the entries' range; None with fewer entries than twice
+    /// its 7 coefficients or a degenerate fit.
+    fn rolling_plane(&self, x: &[f64; 6]) -> Option<f64> {
+        let n = self.entries.len();
+        if n < 14 {
+            return None;
+        }
+        let a = nalgebra::DMatrix::from_fn(n, 7, |i, j| {
+            if j == 0 {
+                1.0
+            } else {
+                self.entries[i].point.coordinates()[j - 1]
+            }
+        });
+        let b =
+            nalgebra::DVector::from_iterator(n, self.entries.iter().map(|e| e.corrections.rolling));
+        let c = a.svd(true, true).solve(&b, 1e-12).ok()?;
+        let r = c[0] + (0..6).map(|i| c[i + 1] * x[i]).sum::<f64>();
+        let (lo, hi) = self
+            .entries
+            .iter()
+            .map(|e| e.corrections.rolling)
+            .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            });
+        r.is_finite().then_some(r.clamp(lo, hi))
     }
 
     /// The grid point of each bend of a scene (the tip preload passes through every bend).
