@@ -218,6 +218,24 @@ mod tests {
     }
 
     #[test]
+    fn the_rolling_factor_follows_the_plane_through_the_entries() {
+        // Entries whose rolling factor is a plane in the coordinates: the plane comes back
+        // between them (the other factors stay inverse-distance means).
+        let mut t = Table::built_in();
+        let plane = |p: &GridPoint| 1.5 + 0.2 * (p.bend_angle - 1.4) - 0.1 * (p.mu / 0.1 - 2.2);
+        for e in &mut t.entries {
+            e.corrections.rolling = plane(&e.point);
+        }
+        let p = GridPoint {
+            bend_angle: 1.3,
+            mu: 0.2,
+            ..t.entries[0].point
+        };
+        let r = t.at(&p).rolling;
+        assert!((r - plane(&p)).abs() < 1e-9, "{r} against {}", plane(&p));
+    }
+
+    #[test]
     fn a_bad_table_is_refused_with_the_constraint() {
         let bad = r#"{"description": "", "entries": [{"point": {"bend_radius": 0.3,
             "bend_angle": 1.5, "clearance": 0.00175, "ei": 6e-4, "mu": 0.2, "preload": 7.2},
