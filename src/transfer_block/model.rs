@@ -142,6 +142,125 @@ struct Transmitted {
     path: f64,
 }
 
+/// The friction state after a step of `dt` \[s\] from the elastic predictor `trial`, for the
+/// presliding lengths `d` = (δ_a, δ_c) \[m\] and the full model's regularised friction μ·N·tanh(c_v·v)
+/// (Eq. 4.17, `c_v` \[s/m\]): the element creeps with the slip velocity v = atanh(|σ|)/c_v along σ,
+/// by implicit Euler σ_i = σ_trial,i − λ·σ_i/(|σ|·δ_i), λ = |v|·dt the creep of the step.
+/// With x = c_v·λ/dt, |σ| = tanh x and σ_i = σ_trial,i·tanh x/(tanh x + a_i·x), a_i =
+/// dt/(c_v·δ_i), so x is the root of H(x) = Σ σ_trial,i²/(tanh x + a_i·x)² − 1, decreasing in x:
+/// Newton from the one-dimensional root (tanh x + a·x = |σ_trial|, concave, reached from below),
+/// kept inside a bracket. Sliding at speed v gives |σ| = tanh(c_v·v), the full model's law;
+/// c_v → ∞ the Coulomb return onto |σ| = 1.
+fn creep_return(trial: [f64; 2], d: [f64; 2], dt: f64, c_v: f64) -> [f64; 2] {
+    let a = [dt / (c_v * d[0]), dt / (c_v * d[1])];
+    if !(a[0] > 0.0 && a[1] > 0.0 && a[0].is_finite() && a[1].is_finite()) {
+        return coulomb_return(trial, d);
+    }
+    let q = [trial[0] * trial[0], trial[1] * trial[1]];
+    let n2 = q[0] + q[1];
+    if n2 == 0.0 {
+        return trial;
+    }
+    let nt = n2.sqrt();
+    // The one-dimensional root with the share-weighted a: tanh x + a·x = |σ_trial|.
+    let a1 = (q[0] * a[0] + q[1] * a[1]) / n2;
+    // Both starts are below the root (tanh x ≤ x, tanh x < 1): Newton on the concave function
+    // climbs to it from below.
+    let mut x = (nt / (1.0 + a1)).max((nt - 1.0) / a1);
+    for _ in 0..12 {
+        let t = x.tanh();
+        let h = t + a1 * x - nt;
+        x -= h / (1.0 - t * t + a1);
+        if h.abs() < 1e-14 * nt {
+            break;
+        }
+    }
+    if q[0] == 0.0 || q[1] == 0.0 {
+        // One direction: that root is the return.
+        let t = x.tanh();
+        return [trial[0] * t / (t + a1 * x), trial[1] * t / (t + a1 * x)];
+    }
+    // The root of H lies in (0, |σ_trial|/a_min].
+    let (mut lo, mut hi) = (0.0, nt / a[0].min(a[1]));
+    let h_of = |x: f64| -> (f64, f64) {
+        let t = x.tanh();
+        let dt_dx = 1.0 - t * t;
+        let (mut h, mut dh) = (-1.0, 0.0);
+        for i in 0..2 {
+            let g = t + a[i] * x;
+            let w = q[i] / (g * g);
+            h += w;
+            dh -= 2.0 * w * (dt_dx + a[i]) / g;
+        }
+        (h, dh)
+    };
+    x = x.clamp(lo, hi);
+    for _ in 0..40 {
+        let (h, dh) = h_of(x);
+        if h.abs() < 1e-13 {
+            break;
+        }
+        if h > 0.0 {
+            lo = x;
+        } else {
+            hi = x;
+        }
+        let xn = x - h / dh;
+        x = if dh < 0.0 && xn > lo && xn < hi {
+            xn
+        } else {
+            0.5 * (lo + hi)
+        };
+        if hi - lo < 1e-15 * hi {
+            break;
+        }
+    }
+    let t = x.tanh();
+    let s = [trial[0] * t / (t + a[0] * x), trial[1] * t / (t + a[1] * x)];
+    // Rounding: inside the unit disc.
+    let n = s[0].hypot(s[1]).max(1.0);
+    [s[0] / n, s[1] / n]
+}
+
+/// The Coulomb return: the elastic predictor `trial` inside the unit disc, else returned onto it
+/// along the physical slip (σ_i = σ_trial,i/(1 + λ/δ_i), λ ≥ 0 the plastic slip \[m\]).
+fn coulomb_return(trial: [f64; 2], d: [f64; 2]) -> [f64; 2] {
+    if trial[0].hypot(trial[1]) <= 1.0 {
+        return trial;
+    }
+    if trial[0] == 0.0 || trial[1] == 0.0 {
+        // Sliding along one direction only: the return is a clamp.
+        return [trial[0].clamp(-1.0, 1.0), trial[1].clamp(-1.0, 1.0)];
+    }
+    // F(λ) = 1/|σ(λ)| − 1 is exactly linear in λ when one component dominates (and
+    // concave otherwise): Newton from λ = 0 reaches its root in a few steps.
+    let mut lambda = 0.0;
+    for _ in 0..30 {
+        let (mut n2, mut dn2) = (0.0, 0.0);
+        for i in 0..2 {
+            let f = 1.0 + lambda / d[i];
+            let si = trial[i] / f;
+            n2 += si * si;
+            dn2 -= 2.0 * si * si / (f * d[i]);
+        }
+        let inv = 1.0 / n2.sqrt();
+        let f = inv - 1.0;
+        let df = -0.5 * inv * dn2 / n2;
+        let step = -f / df;
+        lambda = (lambda + step).max(0.0);
+        if f.abs() < 1e-14 {
+            break;
+        }
+    }
+    let sig = [
+        trial[0] / (1.0 + lambda / d[0]),
+        trial[1] / (1.0 + lambda / d[1]),
+    ];
+    // Rounding: back onto the unit disc.
+    let n = sig[0].hypot(sig[1]).max(1.0);
+    [sig[0] / n, sig[1] / n]
+}
+
 impl Chain {
     pub fn new(blocks: Vec<BlockParams>, tip: TipLoad) -> Result<Chain, String> {
         if blocks.is_empty() {
@@ -254,16 +373,18 @@ impl Chain {
 
     /// The Maxwell-slip update of every element's friction state for the input's increment
     /// `dx_in` and the tip's slip (dx, dφ): the element slides by du = (1 − w)·dx_in + w·dx; an
-    /// elastic predictor σ + q with q = (du/δ_a, r_o·dφ/δ_c), returned onto |σ| ≤ 1 along the
-    /// physical slip (σ_i = σ_trial,i/(1 + λ/δ_i), λ ≥ 0 the plastic slip \[m\]). In sliding the
-    /// friction so points along the slip velocity: σ_a = v_a/√(v_a² + v_c²), the ζ of Eq. 5.14.
+    /// elastic predictor σ + q with q = (du/δ_a, r_o·dφ/δ_c), less the creep over `dt` \[s\]
+    /// ([`creep_return`]; the Coulomb return onto |σ| ≤ 1 for c_v = ∞). In sliding the friction
+    /// so points along the slip velocity: σ_a = v_a/√(v_a² + v_c²), the ζ of Eq. 5.14.
     /// Circumferentially the elastic part is the wire rolling up the tube wall before it slides.
+    #[allow(clippy::too_many_arguments)]
     fn updated_sigma(
         &self,
         old: &[[f64; 2]],
         dx_in: f64,
         dx: f64,
         dphi: f64,
+        dt: f64,
         out: &mut Vec<[f64; 2]>,
     ) {
         out.clear();
@@ -272,42 +393,7 @@ impl Chain {
             let du = (1.0 - e.weight) * dx_in + e.weight * dx;
             let d = [b.presliding_axial, b.presliding_circumferential];
             let trial = [s[0] + du / d[0], s[1] + b.wire_radius * dphi / d[1]];
-            if trial[0].hypot(trial[1]) <= 1.0 {
-                out.push(trial);
-                continue;
-            }
-            if trial[0] == 0.0 || trial[1] == 0.0 {
-                // Sliding along one direction only: the return is a clamp.
-                out.push([trial[0].clamp(-1.0, 1.0), trial[1].clamp(-1.0, 1.0)]);
-                continue;
-            }
-            // F(λ) = 1/|σ(λ)| − 1 is exactly linear in λ when one component dominates (and
-            // concave otherwise): Newton from λ = 0 reaches its root in a few steps.
-            let mut lambda = 0.0;
-            for _ in 0..30 {
-                let (mut n2, mut dn2) = (0.0, 0.0);
-                for i in 0..2 {
-                    let f = 1.0 + lambda / d[i];
-                    let si = trial[i] / f;
-                    n2 += si * si;
-                    dn2 -= 2.0 * si * si / (f * d[i]);
-                }
-                let inv = 1.0 / n2.sqrt();
-                let f = inv - 1.0;
-                let df = -0.5 * inv * dn2 / n2;
-                let step = -f / df;
-                lambda = (lambda + step).max(0.0);
-                if f.abs() < 1e-14 {
-                    break;
-                }
-            }
-            let sig = [
-                trial[0] / (1.0 + lambda / d[0]),
-                trial[1] / (1.0 + lambda / d[1]),
-            ];
-            // Rounding: back onto the unit disc.
-            let n = sig[0].hypot(sig[1]).max(1.0);
-            out.push([sig[0] / n, sig[1] / n]);
+            out.push(creep_return(trial, d, dt, b.friction_regularisation));
         }
     }
 
@@ -322,6 +408,7 @@ impl Chain {
         th_in: f64,
         x: f64,
         phi: f64,
+        dt: f64,
         buf: &mut Vec<[f64; 2]>,
     ) -> [f64; 2] {
         self.updated_sigma(
@@ -329,6 +416,7 @@ impl Chain {
             x_in - st.x_in,
             x - st.x_out,
             phi - st.theta_out,
+            dt,
             buf,
         );
         let tr = self.transmit(self.tip.force(x), buf);
@@ -348,19 +436,26 @@ impl Chain {
     /// Starting from the rigid guess (the tip follows the input's increment), or, with `snap`,
     /// from tip angles beyond the current one toward the input's (the branch a folded
     /// equilibrium jumps to).
-    fn solve(&self, st: &ChainState, x_in: f64, th_in: f64, snap: bool) -> Option<(f64, f64)> {
+    fn solve(
+        &self,
+        st: &ChainState,
+        x_in: f64,
+        th_in: f64,
+        dt: f64,
+        snap: bool,
+    ) -> Option<(f64, f64)> {
         let x0 = st.x_out + (x_in - st.x_in);
         if !snap {
             // The predictor: the tip follows the input's increments (sliding), else it stays.
             let phi_p = st.theta_out + (th_in - st.theta_in);
             return self
-                .newton(st, x_in, th_in, x0, phi_p)
-                .or_else(|| self.newton(st, x_in, th_in, st.x_out, st.theta_out));
+                .newton(st, x_in, th_in, dt, x0, phi_p)
+                .or_else(|| self.newton(st, x_in, th_in, dt, st.x_out, st.theta_out));
         }
         let dir = if th_in >= st.theta_out { 1.0 } else { -1.0 };
         (1..=SNAP_GUESSES).find_map(|j| {
             let phi0 = st.theta_out + dir * SNAP_SPACING * j as f64;
-            self.newton(st, x_in, th_in, x0, phi0)
+            self.newton(st, x_in, th_in, dt, x0, phi0)
         })
     }
 
@@ -371,37 +466,56 @@ impl Chain {
         st: &ChainState,
         x_in: f64,
         th_in: f64,
+        dt: f64,
         x0: f64,
         phi0: f64,
     ) -> Option<(f64, f64)> {
         let mut buf = Vec::with_capacity(self.elements.len());
         let (mut x, mut phi) = (x0, phi0);
-        let mut r = self.residual(st, x_in, th_in, x, phi, &mut buf);
+        let mut r = self.residual(st, x_in, th_in, x, phi, dt, &mut buf);
         let norm = |r: &[f64; 2]| r[0].abs().max(r[1].abs());
+        // The Jacobian is kept while full steps succeed (the chord method: the creeping
+        // elements make the residual smooth) and evaluated afresh where a step must be damped.
+        let mut jac: Option<[[f64; 2]; 2]> = None;
         for _ in 0..MAX_ITERATIONS {
             if norm(&r) < TOLERANCE {
                 return Some((x, phi));
             }
-            let hx = 1e-9 * (1.0 + x.abs());
-            let hp = 1e-9 * (1.0 + phi.abs());
-            let rx = self.residual(st, x_in, th_in, x + hx, phi, &mut buf);
-            let rp = self.residual(st, x_in, th_in, x, phi + hp, &mut buf);
-            let j = [
-                [(rx[0] - r[0]) / hx, (rp[0] - r[0]) / hp],
-                [(rx[1] - r[1]) / hx, (rp[1] - r[1]) / hp],
-            ];
+            let fresh = jac.is_none();
+            let j = match jac {
+                Some(j) => j,
+                None => {
+                    let hx = 1e-9 * (1.0 + x.abs());
+                    let hp = 1e-9 * (1.0 + phi.abs());
+                    let rx = self.residual(st, x_in, th_in, x + hx, phi, dt, &mut buf);
+                    let rp = self.residual(st, x_in, th_in, x, phi + hp, dt, &mut buf);
+                    [
+                        [(rx[0] - r[0]) / hx, (rp[0] - r[0]) / hp],
+                        [(rx[1] - r[1]) / hx, (rp[1] - r[1]) / hp],
+                    ]
+                }
+            };
             let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
             if !(det.is_finite() && det.abs() > 1e-300) {
                 return None;
             }
+            jac = Some(j);
             let dx = -(j[1][1] * r[0] - j[0][1] * r[1]) / det;
             let dp = -(j[0][0] * r[1] - j[1][0] * r[0]) / det;
             let mut lambda = 1.0;
             loop {
                 let (xt, pt) = (x + lambda * dx, phi + lambda * dp);
-                let rt = self.residual(st, x_in, th_in, xt, pt, &mut buf);
+                let rt = self.residual(st, x_in, th_in, xt, pt, dt, &mut buf);
                 if norm(&rt).is_finite() && norm(&rt) < (1.0 - 0.25 * lambda) * norm(&r) {
                     (x, phi, r) = (xt, pt, rt);
+                    if lambda < 1.0 {
+                        jac = None;
+                    }
+                    break;
+                }
+                if !fresh {
+                    // An old Jacobian that does not descend: evaluate it afresh.
+                    jac = None;
                     break;
                 }
                 lambda *= 0.5;
@@ -439,7 +553,7 @@ impl Chain {
         dt: f64,
         depth: usize,
     ) -> Result<(), String> {
-        if let Some((x, phi)) = self.solve(st, x_in, th_in, false) {
+        if let Some((x, phi)) = self.solve(st, x_in, th_in, dt, false) {
             self.commit(st, x_in, th_in, x, phi, dt);
             return Ok(());
         }
@@ -449,7 +563,7 @@ impl Chain {
             return self.advance_inner(st, x_in, th_in, 0.5 * dt, depth + 1);
         }
         // The equilibrium ends here (a fold): the tip snaps to the next branch.
-        match self.solve(st, x_in, th_in, true) {
+        match self.solve(st, x_in, th_in, dt, true) {
             Some((x, phi)) => {
                 self.commit(st, x_in, th_in, x, phi, dt);
                 st.whipped = true;
@@ -466,7 +580,7 @@ impl Chain {
     fn commit(&self, st: &mut ChainState, x_in: f64, th_in: f64, x: f64, phi: f64, dt: f64) {
         let (dx, dphi) = (x - st.x_out, phi - st.theta_out);
         let mut sigma = Vec::with_capacity(self.elements.len());
-        self.updated_sigma(&st.sigma, x_in - st.x_in, dx, dphi, &mut sigma);
+        self.updated_sigma(&st.sigma, x_in - st.x_in, dx, dphi, dt, &mut sigma);
         let tr = self.transmit(self.tip.force(x), &sigma);
         let work = (self.tip.force(x) - tr.f_in) * dx + tr.torque * dphi;
         st.friction_energy += work.max(0.0);
@@ -517,6 +631,7 @@ mod tests {
             presliding_axial: 1e-5,
             presliding_circumferential: 1e-5,
             torsional_stiffness: 1.7e-3,
+            friction_regularisation: f64::INFINITY,
             bending_friction: 0.0,
             static_ratio: 1.0,
             anisotropy_torque: 0.0,
@@ -640,6 +755,22 @@ mod tests {
             let states = run(&chain, 1.0, |t| (0.0, std::f64::consts::TAU * t));
             let (_, st) = states.last().unwrap();
             assert_eq!(st.whipped, whips, "beta = {}", chain.stability_index());
+        }
+    }
+
+    #[test]
+    fn a_creeping_element_slides_by_the_regularised_law() {
+        // Steady slip at v: |σ| → tanh(c_v·v) along the slip, whatever the presliding lengths.
+        let (c_v, dt, d) = (1e3, 1e-3, [3e-5, 7e-4]);
+        for v in [2e-4, 1e-3, 5e-3] {
+            let mut s = [0.0, 0.0];
+            for _ in 0..20_000 {
+                let trial = [s[0] + v * 0.6 * dt / d[0], s[1] + v * 0.8 * dt / d[1]];
+                s = creep_return(trial, d, dt, c_v);
+            }
+            let n = s[0].hypot(s[1]);
+            assert!((n - (c_v * v).tanh()).abs() < 1e-9, "v {v}: |sigma| {n}");
+            assert!((s[0] / n - 0.6).abs() < 1e-9, "direction {s:?}");
         }
     }
 
