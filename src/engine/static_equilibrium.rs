@@ -237,8 +237,12 @@ impl<'m> StaticProblem<'m> {
             .map_err(|e| EngineError::Equilibrium(e.0))
     }
 
-    /// Factors −K + shift·|diag K| with the link blocks (the links as last evaluated).
-    fn factor(&mut self, lambda: &[f64], shift: f64) -> Result<(), String> {
+    /// Factors −K + shift·|diag K| with the blocks of the links at `s` (a line search leaves
+    /// `self.links` at its last trial point, so they are taken afresh here).
+    fn factor(&mut self, s: &NodeStates, lambda: &[f64], shift: f64) -> Result<(), String> {
+        if let Some(l) = &self.lengths {
+            constraints::links(&self.x_base, &s.x, l, &mut self.links);
+        }
         self.a.set_leading(&self.k, -1.0);
         for i in 0..self.n() {
             let d = self.a.diag_mut(i);
@@ -275,11 +279,7 @@ impl<'m> StaticProblem<'m> {
             let mut last_err = String::new();
             let mut moved = false;
             for attempt in 0..MAX_SHIFTS {
-                if attempt > 0 {
-                    // The line search left the links of its last trial point.
-                    self.evaluate(nodes, &lambda)?;
-                }
-                if let Err(e) = self.factor(&lambda, shift) {
+                if let Err(e) = self.factor(nodes, &lambda, shift) {
                     last_err = e;
                     shift = (shift * 10.0).max(1e-6);
                     continue;
