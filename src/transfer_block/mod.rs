@@ -37,7 +37,7 @@ pub mod model;
 pub mod params;
 pub mod table;
 
-pub use model::{Chain, ChainState, Forces, TipLoad, MAX_SUBSTEP};
+pub use model::{Chain, ChainState, Forces, TipLoad, Workspace, MAX_SUBSTEP};
 pub use params::{bends, from_bend, BlockParams, Corrections};
 
 use crate::geometry::Centerline;
@@ -50,6 +50,10 @@ use nalgebra::Vector3;
 pub struct TransferBlock {
     pub chain: Chain,
     pub state: ChainState,
+    /// The step's scratch: the state it advances (taken only when the step succeeds) and the
+    /// solve's buffers.
+    next: ChainState,
+    workspace: Workspace,
     centerline: Centerline,
     /// Arc length of the proximal end and of the tip at t = 0 \[m\].
     s_prox: f64,
@@ -101,6 +105,7 @@ impl TransferBlock {
         }
         let chain = Chain::new(blocks, tip)?;
         let state = chain.initial_state();
+        let workspace = chain.workspace();
         let cl = tube.centerline.clone();
         let s_prox = scene.wire.proximal_arclength;
         let s_tip = s_prox + scene.wire.length;
@@ -110,7 +115,9 @@ impl TransferBlock {
         Ok(TransferBlock {
             exit_tangent: cl.tangent(s_tip.min(cl.length())),
             chain,
+            next: state.clone(),
             state,
+            workspace,
             centerline: cl,
             s_prox,
             s_tip,
@@ -136,7 +143,8 @@ impl TransferBlock {
         input: impl Fn(f64) -> (f64, f64),
     ) -> Result<Outputs, String> {
         let n = (h / MAX_SUBSTEP).ceil().clamp(1.0, 1e6) as usize;
-        let mut st = self.state.clone();
+        // The step advances a copy (into storage kept from step to step), taken on success.
+        self.next.clone_from(&self.state);
         for k in 1..=n {
             let s = h * k as f64 / n as f64;
             let (x, th) = input(s);
@@ -145,10 +153,18 @@ impl TransferBlock {
                     "transfer block: input not finite at {s} s into the step"
                 ));
             }
-            self.chain.advance_inner(&mut st, x, th, h / n as f64, 0)?;
+            self.chain.advance_inner(
+                &mut self.next,
+                x,
+                th,
+                h / n as f64,
+                0,
+                &mut self.workspace,
+            )?;
         }
-        let out = self.outputs_of(&st, t_end)?;
-        self.state = st;
+        let f = self.chain.forces_with(&self.next, self.workspace.f_in);
+        let out = self.outputs_of(&self.next, f, t_end)?;
+        std::mem::swap(&mut self.state, &mut self.next);
         Ok(out)
     }
 
@@ -158,11 +174,10 @@ impl TransferBlock {
     /// platform origin likewise), the load cells of Eq. 3.2. Not modelled: contact_count and
     /// max_contact_force are 0.
     pub fn outputs(&self, t: f64) -> Result<Outputs, String> {
-        self.outputs_of(&self.state, t)
+        self.outputs_of(&self.state, self.chain.forces(&self.state), t)
     }
 
-    fn outputs_of(&self, st: &ChainState, t: f64) -> Result<Outputs, String> {
-        let f = self.chain.forces(st);
+    fn outputs_of(&self, st: &ChainState, f: Forces, t: f64) -> Result<Outputs, String> {
         let tip = self.centerline.point(self.s_tip + st.x_out);
         let p_prox = self.centerline.point(self.s_prox + st.x_in);
         let f_prox = Vector3::new(-f.f_in, 0.0, 0.0);

@@ -23,7 +23,7 @@ impl TipLoad {
 }
 
 /// What changes from step to step; everything else is in the [`Chain`]'s parameters.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, PartialEq, Serialize, Deserialize)]
 pub struct ChainState {
     /// x_in, θ_in at the end of the last step \[m, rad\].
     pub x_in: f64,
@@ -41,6 +41,22 @@ pub struct ChainState {
     pub friction_energy: f64,
     /// Latched: the tip's torsional equilibrium has folded (the full model would whip).
     pub whipped: bool,
+}
+
+impl Clone for ChainState {
+    fn clone(&self) -> Self {
+        ChainState {
+            sigma: self.sigma.clone(),
+            ..*self
+        }
+    }
+
+    /// Copies into the friction states' storage (no allocation where it is long enough).
+    fn clone_from(&mut self, source: &Self) {
+        let sigma = std::mem::take(&mut self.sigma);
+        *self = ChainState { sigma, ..*source };
+        self.sigma.clone_from(&source.sigma);
+    }
 }
 
 impl ChainState {
@@ -99,23 +115,72 @@ pub struct Chain {
     elements: Vec<Element>,
     /// Σ C_i·T̄_i at rest (σ = 0) \[m\].
     path_ref: f64,
+    /// Σ T_p and Σ T_c over the bends \[N·m\] (the whipping torques' amplitudes).
+    anisotropy_torque: f64,
+    precurvature_torque: f64,
 }
 
 /// Maxwell-slip elements along each arc: a reversal starts at the proximal end and runs toward
 /// the tip, so the proximal elements turn their friction before the distal ones.
 pub const ELEMENTS_PER_BEND: usize = 4;
 
-/// One element: a share of its bend's arc, and where it sits in the chain's compliance.
+/// One element: a share of its bend's arc, where it sits in the chain's compliance, and the
+/// constants of its capstan, torque and creep, computed once when the chain is made.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Element {
-    block: usize,
-    /// Its share of the arc (1/[`ELEMENTS_PER_BEND`]).
-    share: f64,
     /// w ∈ (0, 1): the element slides by (1 − w)·Δx_in + w·Δx_out, w the compliance of the chain
     /// between the proximal end and the element's middle over the chain's total.
     weight: f64,
     /// Its share of the static ratio, g^share.
     ratio: f64,
+    /// Its wrap angle ε·θ \[rad\] and capstan exponent μ·ε·θ.
+    wrap: f64,
+    mu_wrap: f64,
+    /// The capstan factor e^a and the mean-tension factor (e^a − 1)/a with its derivative, at
+    /// σ_a = +1 (a = −μεθ) and σ_a = −1 (a = +μεθ): a sliding element has |σ_a| = 1 exactly.
+    sliding: [Capstan; 2],
+    /// Its bending friction ε·F_b \[N\] and that over μ (the normal force it adds) \[N\].
+    bending_friction: f64,
+    bending_normal: f64,
+    /// μ·r_o \[m\].
+    mu_radius: f64,
+    /// Its share of the axial compliance, ε·C \[m/N\].
+    compliance: f64,
+    /// r_o \[m\], the presliding lengths (δ_a, δ_c) \[m\], and c_v·δ_i \[s\] (the creep's a_i =
+    /// Δt/(c_v·δ_i)).
+    wire_radius: f64,
+    presliding: [f64; 2],
+    creep_time: [f64; 2],
+    friction_regularisation: f64,
+}
+
+/// e^a, (e^a − 1)/a and its derivative in a.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Capstan {
+    exp: f64,
+    growth: f64,
+    growth_slope: f64,
+}
+
+impl Capstan {
+    fn of(a: f64) -> Capstan {
+        let exp = a.exp();
+        // (e^a − 1)/a, by its series where the difference would lose digits.
+        if a.abs() < 1e-3 {
+            Capstan {
+                exp,
+                growth: 1.0 + a * (0.5 + a / 6.0),
+                growth_slope: 0.5 + a / 3.0,
+            }
+        } else {
+            let growth = (exp - 1.0) / a;
+            Capstan {
+                exp,
+                growth,
+                growth_slope: (exp - growth) / a,
+            }
+        }
+    }
 }
 
 /// Largest sub-step of the quasi-static solve \[s\]: a longer communication step is divided.
@@ -131,15 +196,87 @@ const MAX_HALVINGS: usize = 12;
 /// Tip angles tried beyond the current one for that branch, and their spacing \[rad\].
 const SNAP_GUESSES: usize = 32;
 const SNAP_SPACING: f64 = 0.2;
+/// tanh x rounds to 1 in f64 from x ≈ 19.06 on: above this the creep return takes tanh x = 1
+/// without calling it (the same value).
+const TANH_IS_ONE: f64 = 19.1;
 
-/// What the chain transmits for a tension leaving it and the friction states.
-struct Transmitted {
-    /// F_in \[N\].
+/// tanh x, and 1 where it rounds to 1.
+fn tanh(x: f64) -> f64 {
+    if x >= TANH_IS_ONE {
+        1.0
+    } else {
+        x.tanh()
+    }
+}
+
+/// The scratch of the step: the friction states at the current and at the trial point of the
+/// Newton iteration, the state a step starts from (so that a failed step is undone by not taking
+/// it), and F_in of the last solved point. Owned by the caller, so a step allocates nothing.
+#[derive(Debug, Clone, Default)]
+pub struct Workspace {
+    current: Vec<[f64; 2]>,
+    trial: Vec<[f64; 2]>,
+    next: Option<ChainState>,
+    pub(super) f_in: f64,
+}
+
+/// The residuals at a tip (x, φ), their Jacobian, and what the chain transmits there.
+#[derive(Debug, Clone, Copy)]
+struct Evaluation {
+    r: [f64; 2],
+    /// ∂r_i/∂(x, φ)_j.
+    jacobian: [[f64; 2]; 2],
+    /// F_in \[N\] and Σ M_f,i·σ_c,i \[N·m\].
     f_in: f64,
-    /// Σ M_f,i·σ_c,i \[N·m\].
     torque: f64,
-    /// Σ C_i·T̄_i \[m\].
+}
+
+/// The tension running from the tip back through the elements, with its derivatives in the tip's
+/// (x, φ): T, the torque Σ μ·r_o·N·σ_c and the path Σ ε·C·T̄.
+#[derive(Debug, Clone, Copy)]
+struct Running {
+    t: f64,
+    dt: [f64; 2],
+    torque: f64,
+    dtorque: [f64; 2],
     path: f64,
+    dpath: [f64; 2],
+}
+
+impl Element {
+    /// The element from the tip back (see [`Chain::transmit`]), with σ's derivatives `ds`
+    /// (ds\[k\]\[j\] = ∂σ_k/∂(x, φ)_j) carried into the running sums.
+    #[inline]
+    #[allow(clippy::needless_range_loop)]
+    fn pass(&self, s: [f64; 2], ds: [[f64; 2]; 2], run: &mut Running) {
+        let cap = if s[0] == 1.0 {
+            self.sliding[0]
+        } else if s[0] == -1.0 {
+            self.sliding[1]
+        } else {
+            Capstan::of(-self.mu_wrap * s[0])
+        };
+        let g = self.ratio;
+        let f_b = self.bending_friction;
+        let t = run.t;
+        let mean = g * t * cap.growth - 0.5 * f_b * s[0];
+        let t_prox = g * t * cap.exp - f_b * s[0];
+        let normal = mean.max(0.0) * self.wrap + self.bending_normal;
+        run.torque += self.mu_radius * normal * s[1];
+        run.path += self.compliance * mean;
+        for j in 0..2 {
+            // a = −μεθ·σ_a.
+            let da = -self.mu_wrap * ds[0][j];
+            let dmean =
+                g * (run.dt[j] * cap.growth + t * cap.growth_slope * da) - 0.5 * f_b * ds[0][j];
+            let dt_prox = g * (run.dt[j] * cap.exp + t * cap.exp * da) - f_b * ds[0][j];
+            let dnormal = if mean > 0.0 { dmean * self.wrap } else { 0.0 };
+            run.dtorque[j] += self.mu_radius * (dnormal * s[1] + normal * ds[1][j]);
+            run.dpath[j] += self.compliance * dmean;
+            run.dt[j] = dt_prox;
+        }
+        run.t = t_prox;
+    }
 }
 
 /// The friction state after a step of `dt` \[s\] from the elastic predictor `trial`, for the
@@ -150,8 +287,13 @@ struct Transmitted {
 /// dt/(c_v·δ_i), so x is the root of H(x) = Σ σ_trial,i²/(tanh x + a_i·x)² − 1, decreasing in x:
 /// Newton from the one-dimensional root (tanh x + a·x = |σ_trial|, concave, reached from below),
 /// kept inside a bracket. Sliding at speed v gives |σ| = tanh(c_v·v), the full model's law;
-/// c_v → ∞ the Coulomb return onto |σ| = 1.
-fn creep_return(trial: [f64; 2], d: [f64; 2], dt: f64, c_v: f64) -> [f64; 2] {
+/// c_v → ∞ the Coulomb return onto |σ| = 1. Returns σ and its derivatives ∂σ_i/∂σ_trial,j (by
+/// the implicit function theorem on H: ∂x/∂σ_trial,j = −(∂H/∂σ_trial,j)/(∂H/∂x)).
+///
+/// Where the one-dimensional root has tanh x = 1 (in f64: sliding faster than about 19/c_v, most
+/// of a stroke) it is x = (|σ_trial| − 1)/a exactly and the return is σ_trial/|σ_trial|: no tanh
+/// is evaluated.
+fn creep_return(trial: [f64; 2], d: [f64; 2], dt: f64, c_v: f64) -> ([f64; 2], [[f64; 2]; 2]) {
     let a = [dt / (c_v * d[0]), dt / (c_v * d[1])];
     if !(a[0] > 0.0 && a[1] > 0.0 && a[0].is_finite() && a[1].is_finite()) {
         return coulomb_return(trial, d);
@@ -159,78 +301,136 @@ fn creep_return(trial: [f64; 2], d: [f64; 2], dt: f64, c_v: f64) -> [f64; 2] {
     let q = [trial[0] * trial[0], trial[1] * trial[1]];
     let n2 = q[0] + q[1];
     if n2 == 0.0 {
-        return trial;
+        // σ = σ_trial/(1 + a_i) to first order about 0.
+        return (
+            trial,
+            [[1.0 / (1.0 + a[0]), 0.0], [0.0, 1.0 / (1.0 + a[1])]],
+        );
     }
     let nt = n2.sqrt();
     // The one-dimensional root with the share-weighted a: tanh x + a·x = |σ_trial|.
     let a1 = (q[0] * a[0] + q[1] * a[1]) / n2;
     // Both starts are below the root (tanh x ≤ x, tanh x < 1): Newton on the concave function
-    // climbs to it from below.
+    // climbs to it from below. Where the second is at or above TANH_IS_ONE it is the root.
     let mut x = (nt / (1.0 + a1)).max((nt - 1.0) / a1);
-    for _ in 0..12 {
-        let t = x.tanh();
-        let h = t + a1 * x - nt;
-        x -= h / (1.0 - t * t + a1);
-        if h.abs() < 1e-14 * nt {
-            break;
+    let one_direction = q[0] == 0.0 || q[1] == 0.0;
+    if one_direction && x >= TANH_IS_ONE {
+        // Sliding along one direction: σ = σ_trial/|σ_trial| (|σ_a| = 1 exactly).
+        let sigma = [trial[0] / nt, trial[1] / nt];
+        let k = if q[0] == 0.0 { 1 } else { 0 };
+        let mut jac = [[0.0; 2]; 2];
+        // The other component: σ_j = σ_trial,j/(1 + a_j·x).
+        jac[1 - k][1 - k] = 1.0 / (1.0 + a[1 - k] * x);
+        return (sigma, jac);
+    }
+    let mut t = tanh(x);
+    if x < TANH_IS_ONE {
+        for _ in 0..12 {
+            let h = t + a1 * x - nt;
+            if h.abs() < 1e-14 * nt {
+                break;
+            }
+            x -= h / (1.0 - t * t + a1);
+            t = tanh(x);
         }
     }
-    if q[0] == 0.0 || q[1] == 0.0 {
+    let sigma = if one_direction {
         // One direction: that root is the return.
-        let t = x.tanh();
-        return [trial[0] * t / (t + a1 * x), trial[1] * t / (t + a1 * x)];
-    }
-    // The root of H lies in (0, |σ_trial|/a_min].
-    let (mut lo, mut hi) = (0.0, nt / a[0].min(a[1]));
-    let h_of = |x: f64| -> (f64, f64) {
-        let t = x.tanh();
-        let dt_dx = 1.0 - t * t;
-        let (mut h, mut dh) = (-1.0, 0.0);
-        for i in 0..2 {
-            let g = t + a[i] * x;
-            let w = q[i] / (g * g);
-            h += w;
-            dh -= 2.0 * w * (dt_dx + a[i]) / g;
-        }
-        (h, dh)
-    };
-    x = x.clamp(lo, hi);
-    for _ in 0..40 {
-        let (h, dh) = h_of(x);
-        if h.abs() < 1e-13 {
-            break;
-        }
-        if h > 0.0 {
-            lo = x;
-        } else {
-            hi = x;
-        }
-        let xn = x - h / dh;
-        x = if dh < 0.0 && xn > lo && xn < hi {
-            xn
-        } else {
-            0.5 * (lo + hi)
+        let g = t + a1 * x;
+        [trial[0] * t / g, trial[1] * t / g]
+    } else {
+        // The root of H lies in (0, |σ_trial|/a_min].
+        let (mut lo, mut hi) = (0.0, nt / a[0].min(a[1]));
+        let h_of = |x: f64, t: f64| -> (f64, f64) {
+            let dt_dx = 1.0 - t * t;
+            let (mut h, mut dh) = (-1.0, 0.0);
+            for i in 0..2 {
+                let g = t + a[i] * x;
+                let w = q[i] / (g * g);
+                h += w;
+                dh -= 2.0 * w * (dt_dx + a[i]) / g;
+            }
+            (h, dh)
         };
-        if hi - lo < 1e-15 * hi {
-            break;
+        let xc = x.clamp(lo, hi);
+        if xc != x {
+            x = xc;
+            t = tanh(x);
+        }
+        for _ in 0..40 {
+            let (h, dh) = h_of(x, t);
+            if h.abs() < 1e-13 {
+                break;
+            }
+            if h > 0.0 {
+                lo = x;
+            } else {
+                hi = x;
+            }
+            let xn = x - h / dh;
+            x = if dh < 0.0 && xn > lo && xn < hi {
+                xn
+            } else {
+                0.5 * (lo + hi)
+            };
+            t = tanh(x);
+            if hi - lo < 1e-15 * hi {
+                break;
+            }
+        }
+        let g = [t + a[0] * x, t + a[1] * x];
+        let s = [trial[0] * t / g[0], trial[1] * t / g[1]];
+        // Rounding: inside the unit disc.
+        let n = s[0].hypot(s[1]).max(1.0);
+        [s[0] / n, s[1] / n]
+    };
+    // ∂σ_i/∂σ_trial,j = δ_ij·t/g_i + ∂σ_i/∂x·∂x/∂σ_trial,j, with ∂σ_i/∂x = σ_trial,i·a_i·(t'·x
+    // − t)/g_i², ∂H/∂x = −2Σ σ_trial,i²·(t' + a_i)/g_i³ and ∂H/∂σ_trial,j = 2σ_trial,j/g_j².
+    // (One direction: the root is that of a1; the other component's σ_j = σ_trial,j·t/(t +
+    // a_j·x) has ∂x/∂σ_trial,j = 0 there.)
+    let a_eff = if one_direction {
+        [
+            if q[0] == 0.0 { a[0] } else { a1 },
+            if q[1] == 0.0 { a[1] } else { a1 },
+        ]
+    } else {
+        a
+    };
+    let g = [t + a_eff[0] * x, t + a_eff[1] * x];
+    let dt_dx = 1.0 - t * t;
+    let mut dh = 0.0;
+    for i in 0..2 {
+        dh -= 2.0 * q[i] * (dt_dx + a_eff[i]) / (g[i] * g[i] * g[i]);
+    }
+    let mut jac = [[0.0; 2]; 2];
+    for i in 0..2 {
+        let ds_dx = trial[i] * a_eff[i] * (dt_dx * x - t) / (g[i] * g[i]);
+        for j in 0..2 {
+            let dx_dtrial = if dh < 0.0 {
+                2.0 * trial[j] / (g[j] * g[j] * dh)
+            } else {
+                0.0
+            };
+            jac[i][j] = if i == j { t / g[i] } else { 0.0 } - ds_dx * dx_dtrial;
         }
     }
-    let t = x.tanh();
-    let s = [trial[0] * t / (t + a[0] * x), trial[1] * t / (t + a[1] * x)];
-    // Rounding: inside the unit disc.
-    let n = s[0].hypot(s[1]).max(1.0);
-    [s[0] / n, s[1] / n]
+    (sigma, jac)
 }
 
 /// The Coulomb return: the elastic predictor `trial` inside the unit disc, else returned onto it
-/// along the physical slip (σ_i = σ_trial,i/(1 + λ/δ_i), λ ≥ 0 the plastic slip \[m\]).
-fn coulomb_return(trial: [f64; 2], d: [f64; 2]) -> [f64; 2] {
+/// along the physical slip (σ_i = σ_trial,i/(1 + λ/δ_i), λ ≥ 0 the plastic slip \[m\]); with
+/// ∂σ_i/∂σ_trial,j.
+fn coulomb_return(trial: [f64; 2], d: [f64; 2]) -> ([f64; 2], [[f64; 2]; 2]) {
     if trial[0].hypot(trial[1]) <= 1.0 {
-        return trial;
+        return (trial, [[1.0, 0.0], [0.0, 1.0]]);
     }
     if trial[0] == 0.0 || trial[1] == 0.0 {
         // Sliding along one direction only: the return is a clamp.
-        return [trial[0].clamp(-1.0, 1.0), trial[1].clamp(-1.0, 1.0)];
+        let free = |v: f64| if v.abs() > 1.0 { 0.0 } else { 1.0 };
+        return (
+            [trial[0].clamp(-1.0, 1.0), trial[1].clamp(-1.0, 1.0)],
+            [[free(trial[0]), 0.0], [0.0, free(trial[1])]],
+        );
     }
     // F(λ) = 1/|σ(λ)| − 1 is exactly linear in λ when one component dominates (and
     // concave otherwise): Newton from λ = 0 reaches its root in a few steps.
@@ -252,13 +452,23 @@ fn coulomb_return(trial: [f64; 2], d: [f64; 2]) -> [f64; 2] {
             break;
         }
     }
-    let sig = [
-        trial[0] / (1.0 + lambda / d[0]),
-        trial[1] / (1.0 + lambda / d[1]),
-    ];
+    let f = [1.0 + lambda / d[0], 1.0 + lambda / d[1]];
+    let sig = [trial[0] / f[0], trial[1] / f[1]];
+    // ∂λ/∂σ_trial,j from Σ σ_trial,i²/f_i² = 1.
+    let dn2: f64 = (0..2)
+        .map(|i| -2.0 * trial[i] * trial[i] / (f[i] * f[i] * f[i] * d[i]))
+        .sum();
+    let mut jac = [[0.0; 2]; 2];
+    for i in 0..2 {
+        for j in 0..2 {
+            let dl = -2.0 * trial[j] / (f[j] * f[j] * dn2);
+            jac[i][j] =
+                if i == j { 1.0 / f[i] } else { 0.0 } - trial[i] / (f[i] * f[i] * d[i]) * dl;
+        }
+    }
     // Rounding: back onto the unit disc.
     let n = sig[0].hypot(sig[1]).max(1.0);
-    [sig[0] / n, sig[1] / n]
+    ([sig[0] / n, sig[1] / n], jac)
 }
 
 impl Chain {
@@ -284,19 +494,35 @@ impl Chain {
         let share = 1.0 / ELEMENTS_PER_BEND as f64;
         let mut elements = Vec::with_capacity(blocks.len() * ELEMENTS_PER_BEND);
         let mut before = 0.0;
-        for (i, b) in blocks.iter().enumerate() {
+        for b in &blocks {
             for _ in 0..ELEMENTS_PER_BEND {
                 let c = b.axial_compliance * share;
+                let wrap = b.wrap_angle * share;
+                let mu_wrap = b.mu * wrap;
+                let f_b = b.bending_friction * share;
+                let d = [b.presliding_axial, b.presliding_circumferential];
+                let c_v = b.friction_regularisation;
                 elements.push(Element {
-                    block: i,
-                    share,
                     weight: (before + 0.5 * c) / total,
                     ratio: b.static_ratio.powf(share),
+                    wrap,
+                    mu_wrap,
+                    sliding: [Capstan::of(-mu_wrap), Capstan::of(mu_wrap)],
+                    bending_friction: f_b,
+                    bending_normal: if b.mu > 0.0 { f_b / b.mu } else { 0.0 },
+                    mu_radius: b.mu * b.wire_radius,
+                    compliance: b.axial_compliance * share,
+                    wire_radius: b.wire_radius,
+                    presliding: d,
+                    creep_time: [c_v * d[0], c_v * d[1]],
+                    friction_regularisation: c_v,
                 });
                 before += c;
             }
         }
         let mut chain = Chain {
+            anisotropy_torque: blocks.iter().map(|b| b.anisotropy_torque).sum(),
+            precurvature_torque: blocks.iter().map(|b| b.precurvature_torque).sum(),
             blocks,
             tip,
             torsional_stiffness,
@@ -328,6 +554,16 @@ impl Chain {
         }
     }
 
+    /// A workspace for [`Chain::advance_in`].
+    pub fn workspace(&self) -> Workspace {
+        Workspace {
+            current: vec![[0.0; 2]; self.elements.len()],
+            trial: vec![[0.0; 2]; self.elements.len()],
+            next: None,
+            f_in: 0.0,
+        }
+    }
+
     /// The stability index of the chain: β = Σ(2T_p + T_c)/k_t with the chain's k_t.
     pub fn stability_index(&self) -> f64 {
         self.blocks
@@ -337,71 +573,49 @@ impl Chain {
             / self.torsional_stiffness
     }
 
+    /// The whipping torque T_p·sin 2φ + T_c·sin φ of the chain and its derivative in φ.
+    fn whipping_torque(&self, phi: f64) -> (f64, f64) {
+        let (t_p, t_c) = (self.anisotropy_torque, self.precurvature_torque);
+        if t_p == 0.0 && t_c == 0.0 {
+            return (0.0, 0.0);
+        }
+        let (s1, c1) = phi.sin_cos();
+        let (s2, c2) = (2.0 * phi).sin_cos();
+        (t_p * s2 + t_c * s1, 2.0 * t_p * c2 + t_c * c1)
+    }
+
     /// The chain from the tip back, for `f_tip` leaving it: each element of a share ε of its
     /// bend, T_prox = g^ε·T_dist·e^{a} − ε·F_b·σ_a with a = −μ·εθ·σ_a (Eq. 4.22 with the friction
     /// state), its mean tension T̄ = g^ε·T_dist·(e^{a} − 1)/a − ε·F_b·σ_a/2, its torque
     /// μ·r_o·(T̄·εθ + ε·F_b/μ)·σ_c, its path ε·C·T̄.
-    fn transmit(&self, f_tip: f64, sigma: &[[f64; 2]]) -> Transmitted {
-        let mut t = f_tip;
-        let (mut torque, mut path) = (0.0, 0.0);
+    fn transmit(&self, f_tip: f64, sigma: &[[f64; 2]]) -> Running {
+        let mut run = Running {
+            t: f_tip,
+            dt: [0.0; 2],
+            torque: 0.0,
+            dtorque: [0.0; 2],
+            path: 0.0,
+            dpath: [0.0; 2],
+        };
         for (e, s) in self.elements.iter().zip(sigma).rev() {
-            let b = &self.blocks[e.block];
-            let wrap = b.wrap_angle * e.share;
-            let a = -b.mu * wrap * s[0];
-            let ea = a.exp();
-            // (e^a − 1)/a, by its series where the difference would lose digits.
-            let growth = if a.abs() < 1e-3 {
-                1.0 + a * (0.5 + a / 6.0)
-            } else {
-                (ea - 1.0) / a
-            };
-            let g = e.ratio;
-            let f_b = b.bending_friction * e.share;
-            let mean = g * t * growth - 0.5 * f_b * s[0];
-            let t_prox = g * t * ea - f_b * s[0];
-            let normal = mean.max(0.0) * wrap + if b.mu > 0.0 { f_b / b.mu } else { 0.0 };
-            torque += b.mu * b.wire_radius * normal * s[1];
-            path += b.axial_compliance * e.share * mean;
-            t = t_prox;
+            e.pass(*s, [[0.0; 2]; 2], &mut run);
         }
-        Transmitted {
-            f_in: t,
-            torque,
-            path,
-        }
-    }
-
-    /// The Maxwell-slip update of every element's friction state for the input's increment
-    /// `dx_in` and the tip's slip (dx, dφ): the element slides by du = (1 − w)·dx_in + w·dx; an
-    /// elastic predictor σ + q with q = (du/δ_a, r_o·dφ/δ_c), less the creep over `dt` \[s\]
-    /// ([`creep_return`]; the Coulomb return onto |σ| ≤ 1 for c_v = ∞). In sliding the friction
-    /// so points along the slip velocity: σ_a = v_a/√(v_a² + v_c²), the ζ of Eq. 5.14.
-    /// Circumferentially the elastic part is the wire rolling up the tube wall before it slides.
-    #[allow(clippy::too_many_arguments)]
-    fn updated_sigma(
-        &self,
-        old: &[[f64; 2]],
-        dx_in: f64,
-        dx: f64,
-        dphi: f64,
-        dt: f64,
-        out: &mut Vec<[f64; 2]>,
-    ) {
-        out.clear();
-        for (e, s) in self.elements.iter().zip(old) {
-            let b = &self.blocks[e.block];
-            let du = (1.0 - e.weight) * dx_in + e.weight * dx;
-            let d = [b.presliding_axial, b.presliding_circumferential];
-            let trial = [s[0] + du / d[0], s[1] + b.wire_radius * dphi / d[1]];
-            out.push(creep_return(trial, d, dt, b.friction_regularisation));
-        }
+        run
     }
 
     /// The residuals of the axial (path) and torsional balance at tip (x, φ) for inputs
     /// (x_in, θ_in) from the state `st`: x − x_in − (ΣC_i·T̄_i − its value at
-    /// rest) \[m\] and (k_t·(θ_in − φ) − friction − T_p·sin 2φ − T_c·sin φ)/k_t \[rad\].
+    /// rest) \[m\] and (k_t·(θ_in − φ) − friction − T_p·sin 2φ − T_c·sin φ)/k_t \[rad\]; with their
+    /// Jacobian in (x, φ), and every element's friction state there into `sigma`.
+    ///
+    /// The Maxwell-slip update of each element for the input's increment dx_in and the tip's
+    /// slip (dx, dφ): the element slides by du = (1 − w)·dx_in + w·dx; an elastic predictor σ + q
+    /// with q = (du/δ_a, r_o·dφ/δ_c), less the creep over `dt` \[s\] ([`creep_return`]; the
+    /// Coulomb return onto |σ| ≤ 1 for c_v = ∞). In sliding the friction so points along the slip
+    /// velocity: σ_a = v_a/√(v_a² + v_c²), the ζ of Eq. 5.14. Circumferentially the elastic part
+    /// is the wire rolling up the tube wall before it slides.
     #[allow(clippy::too_many_arguments)]
-    fn residual(
+    fn evaluate(
         &self,
         st: &ChainState,
         x_in: f64,
@@ -409,33 +623,53 @@ impl Chain {
         x: f64,
         phi: f64,
         dt: f64,
-        buf: &mut Vec<[f64; 2]>,
-    ) -> [f64; 2] {
-        self.updated_sigma(
-            &st.sigma,
-            x_in - st.x_in,
-            x - st.x_out,
-            phi - st.theta_out,
-            dt,
-            buf,
-        );
-        let tr = self.transmit(self.tip.force(x), buf);
-        let m_el = self.torsional_stiffness * (th_in - phi);
-        let m_geo: f64 = self
-            .blocks
-            .iter()
-            .map(|b| b.anisotropy_torque * (2.0 * phi).sin() + b.precurvature_torque * phi.sin())
-            .sum();
-        [
-            x - x_in - (tr.path - self.path_ref),
-            (m_el - tr.torque - m_geo) / self.torsional_stiffness,
-        ]
+        sigma: &mut [[f64; 2]],
+    ) -> Evaluation {
+        let (dx_in, dx, dphi) = (x_in - st.x_in, x - st.x_out, phi - st.theta_out);
+        let mut run = Running {
+            t: self.tip.force(x),
+            dt: [-self.tip.stiffness, 0.0],
+            torque: 0.0,
+            dtorque: [0.0; 2],
+            path: 0.0,
+            dpath: [0.0; 2],
+        };
+        for ((e, old), new) in self.elements.iter().zip(&st.sigma).zip(sigma).rev() {
+            let d = e.presliding;
+            let du = (1.0 - e.weight) * dx_in + e.weight * dx;
+            let trial = [old[0] + du / d[0], old[1] + e.wire_radius * dphi / d[1]];
+            let (s, j) = creep_return(trial, d, dt, e.friction_regularisation);
+            // ∂σ_trial/∂x = (w/δ_a, 0), ∂σ_trial/∂φ = (0, r_o/δ_c).
+            let (tx, tp) = (e.weight / d[0], e.wire_radius / d[1]);
+            let ds = [[j[0][0] * tx, j[0][1] * tp], [j[1][0] * tx, j[1][1] * tp]];
+            *new = s;
+            e.pass(s, ds, &mut run);
+        }
+        let k_t = self.torsional_stiffness;
+        let m_el = k_t * (th_in - phi);
+        let (m_geo, dm_geo) = self.whipping_torque(phi);
+        Evaluation {
+            r: [
+                x - x_in - (run.path - self.path_ref),
+                (m_el - run.torque - m_geo) / k_t,
+            ],
+            jacobian: [
+                [1.0 - run.dpath[0], -run.dpath[1]],
+                [
+                    -run.dtorque[0] / k_t,
+                    (-k_t - run.dtorque[1] - dm_geo) / k_t,
+                ],
+            ],
+            f_in: run.t,
+            torque: run.torque,
+        }
     }
 
     /// Solves one increment of the inputs by damped Newton; None when it does not converge.
     /// Starting from the rigid guess (the tip follows the input's increment), or, with `snap`,
     /// from tip angles beyond the current one toward the input's (the branch a folded
-    /// equilibrium jumps to).
+    /// equilibrium jumps to). On Some, `ws.current` holds the friction states at the solution.
+    #[allow(clippy::too_many_arguments)]
     fn solve(
         &self,
         st: &ChainState,
@@ -443,23 +677,25 @@ impl Chain {
         th_in: f64,
         dt: f64,
         snap: bool,
-    ) -> Option<(f64, f64)> {
+        ws: &mut Workspace,
+    ) -> Option<(f64, f64, Evaluation)> {
         let x0 = st.x_out + (x_in - st.x_in);
         if !snap {
             // The predictor: the tip follows the input's increments (sliding), else it stays.
             let phi_p = st.theta_out + (th_in - st.theta_in);
             return self
-                .newton(st, x_in, th_in, dt, x0, phi_p)
-                .or_else(|| self.newton(st, x_in, th_in, dt, st.x_out, st.theta_out));
+                .newton(st, x_in, th_in, dt, x0, phi_p, ws)
+                .or_else(|| self.newton(st, x_in, th_in, dt, st.x_out, st.theta_out, ws));
         }
         let dir = if th_in >= st.theta_out { 1.0 } else { -1.0 };
         (1..=SNAP_GUESSES).find_map(|j| {
             let phi0 = st.theta_out + dir * SNAP_SPACING * j as f64;
-            self.newton(st, x_in, th_in, dt, x0, phi0)
+            self.newton(st, x_in, th_in, dt, x0, phi0, ws)
         })
     }
 
-    /// Damped Newton from (x0, φ0) with a finite-difference Jacobian.
+    /// Damped Newton from (x0, φ0) with the analytic Jacobian (the creep returns' derivatives by
+    /// the implicit function theorem, carried through the capstan from the tip back).
     #[allow(clippy::too_many_arguments)]
     fn newton(
         &self,
@@ -469,63 +705,40 @@ impl Chain {
         dt: f64,
         x0: f64,
         phi0: f64,
-    ) -> Option<(f64, f64)> {
-        let mut buf = Vec::with_capacity(self.elements.len());
+        ws: &mut Workspace,
+    ) -> Option<(f64, f64, Evaluation)> {
         let (mut x, mut phi) = (x0, phi0);
-        let mut r = self.residual(st, x_in, th_in, x, phi, dt, &mut buf);
+        let mut ev = self.evaluate(st, x_in, th_in, x, phi, dt, &mut ws.current);
         let norm = |r: &[f64; 2]| r[0].abs().max(r[1].abs());
-        // The Jacobian is kept while full steps succeed (the chord method: the creeping
-        // elements make the residual smooth) and evaluated afresh where a step must be damped.
-        let mut jac: Option<[[f64; 2]; 2]> = None;
         for _ in 0..MAX_ITERATIONS {
+            let r = ev.r;
             if norm(&r) < TOLERANCE {
-                return Some((x, phi));
+                return Some((x, phi, ev));
             }
-            let fresh = jac.is_none();
-            let j = match jac {
-                Some(j) => j,
-                None => {
-                    let hx = 1e-9 * (1.0 + x.abs());
-                    let hp = 1e-9 * (1.0 + phi.abs());
-                    let rx = self.residual(st, x_in, th_in, x + hx, phi, dt, &mut buf);
-                    let rp = self.residual(st, x_in, th_in, x, phi + hp, dt, &mut buf);
-                    [
-                        [(rx[0] - r[0]) / hx, (rp[0] - r[0]) / hp],
-                        [(rx[1] - r[1]) / hx, (rp[1] - r[1]) / hp],
-                    ]
-                }
-            };
+            let j = ev.jacobian;
             let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
             if !(det.is_finite() && det.abs() > 1e-300) {
                 return None;
             }
-            jac = Some(j);
             let dx = -(j[1][1] * r[0] - j[0][1] * r[1]) / det;
             let dp = -(j[0][0] * r[1] - j[1][0] * r[0]) / det;
             let mut lambda = 1.0;
             loop {
                 let (xt, pt) = (x + lambda * dx, phi + lambda * dp);
-                let rt = self.residual(st, x_in, th_in, xt, pt, dt, &mut buf);
-                if norm(&rt).is_finite() && norm(&rt) < (1.0 - 0.25 * lambda) * norm(&r) {
-                    (x, phi, r) = (xt, pt, rt);
-                    if lambda < 1.0 {
-                        jac = None;
-                    }
-                    break;
-                }
-                if !fresh {
-                    // An old Jacobian that does not descend: evaluate it afresh.
-                    jac = None;
+                let et = self.evaluate(st, x_in, th_in, xt, pt, dt, &mut ws.trial);
+                if norm(&et.r).is_finite() && norm(&et.r) < (1.0 - 0.25 * lambda) * norm(&r) {
+                    (x, phi, ev) = (xt, pt, et);
+                    std::mem::swap(&mut ws.current, &mut ws.trial);
                     break;
                 }
                 lambda *= 0.5;
                 if lambda < 1e-6 {
                     // Stalled at rounding level: good enough when it is small.
-                    return (norm(&r) < ACCEPTABLE).then_some((x, phi));
+                    return (norm(&r) < ACCEPTABLE).then_some((x, phi, ev));
                 }
             }
         }
-        (norm(&r) < ACCEPTABLE).then_some((x, phi))
+        (norm(&ev.r) < ACCEPTABLE).then_some((x, phi, ev))
     }
 
     /// Advances the state to the inputs (x_in, θ_in) reached after `dt` \[s\], dividing the
@@ -537,14 +750,38 @@ impl Chain {
         th_in: f64,
         dt: f64,
     ) -> Result<(), String> {
-        let mut next = st.clone();
-        self.advance_inner(&mut next, x_in, th_in, dt, 0)?;
-        *st = next;
-        Ok(())
+        self.advance_in(st, x_in, th_in, dt, &mut self.workspace())
+            .map(|_| ())
+    }
+
+    /// [`Chain::advance`] with the caller's workspace (reused from step to step, it makes the step
+    /// allocate nothing); returns F_in at the new state \[N\].
+    pub fn advance_in(
+        &self,
+        st: &mut ChainState,
+        x_in: f64,
+        th_in: f64,
+        dt: f64,
+        ws: &mut Workspace,
+    ) -> Result<f64, String> {
+        if !(x_in.is_finite() && th_in.is_finite() && dt.is_finite() && dt > 0.0) {
+            return Err(format!(
+                "transfer block: inputs x_in = {x_in} m, theta_in = {th_in} rad over dt = {dt} s \
+                 must be finite (dt > 0)"
+            ));
+        }
+        let mut next = ws.next.take().unwrap_or_else(|| st.clone());
+        next.clone_from(st);
+        let result = self.advance_inner(&mut next, x_in, th_in, dt, 0, ws);
+        if result.is_ok() {
+            std::mem::swap(st, &mut next);
+        }
+        ws.next = Some(next);
+        result.map(|()| ws.f_in)
     }
 
     /// [`Chain::advance`] on a state the caller discards on Err (it may be partly advanced),
-    /// `depth` halvings deep.
+    /// `depth` halvings deep; F_in of the new state in `ws.f_in`.
     pub(super) fn advance_inner(
         &self,
         st: &mut ChainState,
@@ -552,20 +789,27 @@ impl Chain {
         th_in: f64,
         dt: f64,
         depth: usize,
+        ws: &mut Workspace,
     ) -> Result<(), String> {
-        if let Some((x, phi)) = self.solve(st, x_in, th_in, dt, false) {
-            self.commit(st, x_in, th_in, x, phi, dt);
+        let n = self.elements.len();
+        if ws.current.len() != n || ws.trial.len() != n {
+            ws.current.resize(n, [0.0; 2]);
+            ws.trial.resize(n, [0.0; 2]);
+        }
+        if let Some((x, phi, ev)) = self.solve(st, x_in, th_in, dt, false, ws) {
+            self.commit(st, x_in, th_in, x, phi, dt, &ev, ws);
             return Ok(());
         }
         if depth < MAX_HALVINGS {
+            eprintln!("HALVING depth {depth} x_in {x_in} th_in {th_in} dt {dt}");
             let (xm, tm) = (0.5 * (st.x_in + x_in), 0.5 * (st.theta_in + th_in));
-            self.advance_inner(st, xm, tm, 0.5 * dt, depth + 1)?;
-            return self.advance_inner(st, x_in, th_in, 0.5 * dt, depth + 1);
+            self.advance_inner(st, xm, tm, 0.5 * dt, depth + 1, ws)?;
+            return self.advance_inner(st, x_in, th_in, 0.5 * dt, depth + 1, ws);
         }
         // The equilibrium ends here (a fold): the tip snaps to the next branch.
-        match self.solve(st, x_in, th_in, dt, true) {
-            Some((x, phi)) => {
-                self.commit(st, x_in, th_in, x, phi, dt);
+        match self.solve(st, x_in, th_in, dt, true, ws) {
+            Some((x, phi, ev)) => {
+                self.commit(st, x_in, th_in, x, phi, dt, &ev, ws);
                 st.whipped = true;
                 Ok(())
             }
@@ -575,14 +819,23 @@ impl Chain {
         }
     }
 
-    /// Takes the solved tip (x, φ) into the state: the friction states, velocities, the dissipated
-    /// energy (friction force times slip, the positive part) and the fold test.
-    fn commit(&self, st: &mut ChainState, x_in: f64, th_in: f64, x: f64, phi: f64, dt: f64) {
+    /// Takes the solved tip (x, φ) into the state: the friction states (`ws.current`, those of
+    /// the solve's last evaluation `ev`), velocities, the dissipated energy (friction force times
+    /// slip, the positive part) and the fold test.
+    #[allow(clippy::too_many_arguments)]
+    fn commit(
+        &self,
+        st: &mut ChainState,
+        x_in: f64,
+        th_in: f64,
+        x: f64,
+        phi: f64,
+        dt: f64,
+        ev: &Evaluation,
+        ws: &mut Workspace,
+    ) {
         let (dx, dphi) = (x - st.x_out, phi - st.theta_out);
-        let mut sigma = Vec::with_capacity(self.elements.len());
-        self.updated_sigma(&st.sigma, x_in - st.x_in, dx, dphi, dt, &mut sigma);
-        let tr = self.transmit(self.tip.force(x), &sigma);
-        let work = (self.tip.force(x) - tr.f_in) * dx + tr.torque * dphi;
+        let work = (self.tip.force(x) - ev.f_in) * dx + ev.torque * dphi;
         st.friction_energy += work.max(0.0);
         st.v_out = dx / dt;
         st.omega_out = dphi / dt;
@@ -590,28 +843,25 @@ impl Chain {
         st.theta_in = th_in;
         st.x_out = x;
         st.theta_out = phi;
-        st.sigma = sigma;
+        std::mem::swap(&mut st.sigma, &mut ws.current);
+        ws.f_in = ev.f_in;
         // The equilibrium θ_in = φ + (T_p sin 2φ + T_c sin φ)/k_t folds where dθ_in/dφ ≤ 0.
-        let slope: f64 = 1.0
-            + self
-                .blocks
-                .iter()
-                .map(|b| {
-                    2.0 * b.anisotropy_torque * (2.0 * phi).cos()
-                        + b.precurvature_torque * phi.cos()
-                })
-                .sum::<f64>()
-                / self.torsional_stiffness;
+        let slope = 1.0 + self.whipping_torque(phi).1 / self.torsional_stiffness;
         st.whipped |= slope <= 0.0;
     }
 
     /// F_in through the chain, M_in = k_t·(θ_in − θ_out), F_out of the tip load.
     pub fn forces(&self, st: &ChainState) -> Forces {
         let f_out = self.tip.force(st.x_out);
+        self.forces_with(st, self.transmit(f_out, &st.sigma).t)
+    }
+
+    /// [`Chain::forces`] with F_in known (from [`Chain::advance_in`]).
+    pub fn forces_with(&self, st: &ChainState, f_in: f64) -> Forces {
         Forces {
-            f_in: self.transmit(f_out, &st.sigma).f_in,
+            f_in,
             m_in: self.torsional_stiffness * (st.theta_in - st.theta_out),
-            f_out,
+            f_out: self.tip.force(st.x_out),
         }
     }
 }
@@ -766,12 +1016,152 @@ mod tests {
             let mut s = [0.0, 0.0];
             for _ in 0..20_000 {
                 let trial = [s[0] + v * 0.6 * dt / d[0], s[1] + v * 0.8 * dt / d[1]];
-                s = creep_return(trial, d, dt, c_v);
+                s = creep_return(trial, d, dt, c_v).0;
             }
             let n = s[0].hypot(s[1]);
             assert!((n - (c_v * v).tanh()).abs() < 1e-9, "v {v}: |sigma| {n}");
             assert!((s[0] / n - 0.6).abs() < 1e-9, "direction {s:?}");
         }
+    }
+
+    /// A bend that creeps (c_v = 1e3 s/m) and rolls (δ_c = 4e-4 m), with bending friction, a
+    /// static ratio and whipping torques: every term of the residual.
+    fn creeping_bend() -> BlockParams {
+        BlockParams {
+            presliding_axial: 3e-5,
+            presliding_circumferential: 4e-4,
+            friction_regularisation: 1e3,
+            bending_friction: 0.05,
+            static_ratio: 0.998,
+            anisotropy_torque: 2e-4,
+            precurvature_torque: 3e-4,
+            ..bend()
+        }
+    }
+
+    /// Largest difference of the analytic Jacobian from central differences of the residual,
+    /// each entry against its own size (floored), at points (x, φ) about the predictor.
+    #[allow(clippy::needless_range_loop)]
+    fn jacobian_error(chain: &Chain, st: &ChainState, x_in: f64, th_in: f64) -> f64 {
+        let dt = 1e-3;
+        let mut buf = vec![[0.0; 2]; chain.element_count()];
+        let mut worst: f64 = 0.0;
+        for (ox, op) in [(0.0, 0.0), (2e-6, -1e-3), (-3e-6, 2e-3)] {
+            let x = st.x_out + (x_in - st.x_in) + ox;
+            let phi = st.theta_out + (th_in - st.theta_in) + op;
+            let ev = chain.evaluate(st, x_in, th_in, x, phi, dt, &mut buf);
+            let (hx, hp) = (1e-10, 1e-8);
+            let r = |x: f64, p: f64, buf: &mut Vec<[f64; 2]>| {
+                chain.evaluate(st, x_in, th_in, x, p, dt, buf).r
+            };
+            let (xp, xm) = (r(x + hx, phi, &mut buf), r(x - hx, phi, &mut buf));
+            let (pp, pm) = (r(x, phi + hp, &mut buf), r(x, phi - hp, &mut buf));
+            let fd = [
+                [(xp[0] - xm[0]) / (2.0 * hx), (pp[0] - pm[0]) / (2.0 * hp)],
+                [(xp[1] - xm[1]) / (2.0 * hx), (pp[1] - pm[1]) / (2.0 * hp)],
+            ];
+            // Each entry against its own size, with a floor of 1e-4 of its row's largest (the
+            // rows are in m and rad, the columns per m and per rad; the differences' rounding).
+            for i in 0..2 {
+                let row = fd[i][0].abs().max(fd[i][1].abs());
+                for j in 0..2 {
+                    let e = (ev.jacobian[i][j] - fd[i][j]).abs() / (fd[i][j].abs() + 1e-4 * row);
+                    worst = worst.max(e);
+                }
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn the_analytic_jacobian_is_the_residuals_derivative() {
+        // Creeping elements in combined motion (both components of σ, tanh unsaturated near the
+        // reversal), in steady sliding (|σ_a| = 1, tanh x = 1) and Coulomb elements.
+        let creeping = Chain::new(vec![creeping_bend(), creeping_bend()], spring()).unwrap();
+        let coulomb = Chain::new(vec![bend()], spring()).unwrap();
+        let combined = |t: f64| (push_then_retract(t), 30.0 * t);
+        for (chain, input, ends) in [
+            (&creeping, combined as fn(f64) -> (f64, f64), [0.3, 0.505]),
+            (&creeping, |t| (push_then_retract(t), 0.0), [0.3, 0.502]),
+            (&coulomb, combined, [0.3, 0.52]),
+        ] {
+            for end in ends {
+                let states = run(chain, end, input);
+                let (t, st) = states.last().unwrap();
+                let (x_in, th_in) = input(t + 1e-3);
+                let e = jacobian_error(chain, st, x_in, th_in);
+                assert!(e < 1e-5, "t = {t}: Jacobian off by {e} (relative)");
+            }
+        }
+    }
+
+    #[test]
+    fn the_creep_return_s_derivative_and_its_sliding_shortcut() {
+        // tanh rounds to 1 from TANH_IS_ONE on, so the shortcut returns what tanh would give.
+        assert_eq!(TANH_IS_ONE.tanh(), 1.0);
+        let (c_v, dt, d) = (1e3, 1e-3, [3e-5, 4e-4]);
+        // Sliding axially (the one-dimensional root above TANH_IS_ONE): σ = σ_trial/|σ_trial|.
+        let (s, _) = creep_return([1.8, 0.0], d, dt, c_v);
+        assert_eq!(s, [1.0, 0.0]);
+        let (s, _) = creep_return([-1.8, 0.0], d, dt, c_v);
+        assert_eq!(s, [-1.0, 0.0]);
+        // ∂σ/∂σ_trial against central differences: below and above saturation, one and two
+        // directions.
+        for trial in [
+            [0.3, 0.0],
+            [0.9, 0.2],
+            [1.05, -0.4],
+            [1.8, 0.0],
+            [1.8, 1e-3],
+            [-2.5, 0.7],
+            [0.0, 0.8],
+        ] {
+            let (_, jac) = creep_return(trial, d, dt, c_v);
+            for j in 0..2 {
+                let h = 1e-7;
+                let (mut tp, mut tm) = (trial, trial);
+                tp[j] += h;
+                tm[j] -= h;
+                let (sp, _) = creep_return(tp, d, dt, c_v);
+                let (sm, _) = creep_return(tm, d, dt, c_v);
+                for i in 0..2 {
+                    let fd = (sp[i] - sm[i]) / (2.0 * h);
+                    assert!(
+                        (jac[i][j] - fd).abs() < 1e-6 * (1.0 + fd.abs()),
+                        "trial {trial:?}: d sigma_{i}/d trial_{j} = {} against {fd}",
+                        jac[i][j]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_failed_step_leaves_the_state_and_the_workspace_usable() {
+        let chain = Chain::new(vec![creeping_bend()], spring()).unwrap();
+        let mut ws = chain.workspace();
+        let mut st = chain.initial_state();
+        for k in 1..=50 {
+            chain
+                .advance_in(&mut st, 1e-4 * k as f64, 0.0, 1e-3, &mut ws)
+                .unwrap();
+        }
+        let before = st.clone();
+        assert!(chain
+            .advance_in(&mut st, f64::NAN, 0.0, 1e-3, &mut ws)
+            .is_err());
+        assert_eq!(st, before);
+        // The same step from the same state, with this workspace and a fresh one, bit for bit.
+        let mut other = before.clone();
+        let f_a = chain
+            .advance_in(&mut st, 5.1e-3, 0.01, 1e-3, &mut ws)
+            .unwrap();
+        let f_b = chain
+            .advance_in(&mut other, 5.1e-3, 0.01, 1e-3, &mut chain.workspace())
+            .unwrap();
+        assert_eq!(st, other);
+        assert_eq!(f_a, f_b);
+        assert_eq!(f_a, chain.forces(&st).f_in);
     }
 
     #[test]
