@@ -150,8 +150,10 @@ struct Element {
     /// Δt/(c_v·δ_i)).
     wire_radius: f64,
     presliding: [f64; 2],
-    creep_time: [f64; 2],
-    friction_regularisation: f64,
+    /// ∂σ_trial/∂x_out = w/δ_a and ∂σ_trial/∂θ_out = r_o/δ_c.
+    trial_slope: [f64; 2],
+    /// 1/(c_v·δ_i) \[1/s\] (the creep's a_i = Δt/(c_v·δ_i); 0 for Coulomb friction).
+    creep_rate: [f64; 2],
 }
 
 /// e^a, (e^a − 1)/a and its derivative in a.
@@ -279,10 +281,10 @@ impl Element {
     }
 }
 
-/// The friction state after a step of `dt` \[s\] from the elastic predictor `trial`, for the
+/// The friction state after a step of Δt \[s\] from the elastic predictor `trial`, for the
 /// presliding lengths `d` = (δ_a, δ_c) \[m\] and the full model's regularised friction μ·N·tanh(c_v·v)
-/// (Eq. 4.17, `c_v` \[s/m\]): the element creeps with the slip velocity v = atanh(|σ|)/c_v along σ,
-/// by implicit Euler σ_i = σ_trial,i − λ·σ_i/(|σ|·δ_i), λ = |v|·dt the creep of the step.
+/// (Eq. 4.17, c_v \[s/m\]; `a` = (a_a, a_c) below, 0 for c_v = ∞): the element creeps with the
+/// slip velocity v = atanh(|σ|)/c_v along σ, by implicit Euler σ_i = σ_trial,i − λ·σ_i/(|σ|·δ_i), λ = |v|·dt the creep of the step.
 /// With x = c_v·λ/dt, |σ| = tanh x and σ_i = σ_trial,i·tanh x/(tanh x + a_i·x), a_i =
 /// dt/(c_v·δ_i), so x is the root of H(x) = Σ σ_trial,i²/(tanh x + a_i·x)² − 1, decreasing in x:
 /// Newton from the one-dimensional root (tanh x + a·x = |σ_trial|, concave, reached from below),
@@ -293,8 +295,7 @@ impl Element {
 /// Where the one-dimensional root has tanh x = 1 (in f64: sliding faster than about 19/c_v, most
 /// of a stroke) it is x = (|σ_trial| − 1)/a exactly and the return is σ_trial/|σ_trial|: no tanh
 /// is evaluated.
-fn creep_return(trial: [f64; 2], d: [f64; 2], dt: f64, c_v: f64) -> ([f64; 2], [[f64; 2]; 2]) {
-    let a = [dt / (c_v * d[0]), dt / (c_v * d[1])];
+fn creep_return(trial: [f64; 2], d: [f64; 2], a: [f64; 2]) -> ([f64; 2], [[f64; 2]; 2]) {
     if !(a[0] > 0.0 && a[1] > 0.0 && a[0].is_finite() && a[1].is_finite()) {
         return coulomb_return(trial, d);
     }
@@ -308,21 +309,23 @@ fn creep_return(trial: [f64; 2], d: [f64; 2], dt: f64, c_v: f64) -> ([f64; 2], [
         );
     }
     let nt = n2.sqrt();
+    let one_direction = q[0] == 0.0 || q[1] == 0.0;
+    if one_direction {
+        let k = if q[0] == 0.0 { 1 } else { 0 };
+        if nt - 1.0 >= TANH_IS_ONE * a[k] {
+            // Sliding along one direction with tanh x = 1: the root is x = (|σ_trial| − 1)/a_k
+            // and σ = σ_trial/|σ_trial| (|σ_k| = 1 exactly); the other component σ_j =
+            // σ_trial,j/(1 + a_j·x), x not depending on it.
+            let mut jac = [[0.0; 2]; 2];
+            jac[1 - k][1 - k] = a[k] / (a[k] + a[1 - k] * (nt - 1.0));
+            return ([trial[0] / nt, trial[1] / nt], jac);
+        }
+    }
     // The one-dimensional root with the share-weighted a: tanh x + a·x = |σ_trial|.
     let a1 = (q[0] * a[0] + q[1] * a[1]) / n2;
     // Both starts are below the root (tanh x ≤ x, tanh x < 1): Newton on the concave function
-    // climbs to it from below. Where the second is at or above TANH_IS_ONE it is the root.
+    // climbs to it from below (where the second is at or above TANH_IS_ONE it is the root).
     let mut x = (nt / (1.0 + a1)).max((nt - 1.0) / a1);
-    let one_direction = q[0] == 0.0 || q[1] == 0.0;
-    if one_direction && x >= TANH_IS_ONE {
-        // Sliding along one direction: σ = σ_trial/|σ_trial| (|σ_a| = 1 exactly).
-        let sigma = [trial[0] / nt, trial[1] / nt];
-        let k = if q[0] == 0.0 { 1 } else { 0 };
-        let mut jac = [[0.0; 2]; 2];
-        // The other component: σ_j = σ_trial,j/(1 + a_j·x).
-        jac[1 - k][1 - k] = 1.0 / (1.0 + a[1 - k] * x);
-        return (sigma, jac);
-    }
     let mut t = tanh(x);
     if x < TANH_IS_ONE {
         for _ in 0..12 {
@@ -502,8 +505,9 @@ impl Chain {
                 let f_b = b.bending_friction * share;
                 let d = [b.presliding_axial, b.presliding_circumferential];
                 let c_v = b.friction_regularisation;
+                let weight = (before + 0.5 * c) / total;
                 elements.push(Element {
-                    weight: (before + 0.5 * c) / total,
+                    weight,
                     ratio: b.static_ratio.powf(share),
                     wrap,
                     mu_wrap,
@@ -514,8 +518,8 @@ impl Chain {
                     compliance: b.axial_compliance * share,
                     wire_radius: b.wire_radius,
                     presliding: d,
-                    creep_time: [c_v * d[0], c_v * d[1]],
-                    friction_regularisation: c_v,
+                    trial_slope: [weight / d[0], b.wire_radius / d[1]],
+                    creep_rate: [1.0 / (c_v * d[0]), 1.0 / (c_v * d[1])],
                 });
                 before += c;
             }
@@ -638,9 +642,10 @@ impl Chain {
             let d = e.presliding;
             let du = (1.0 - e.weight) * dx_in + e.weight * dx;
             let trial = [old[0] + du / d[0], old[1] + e.wire_radius * dphi / d[1]];
-            let (s, j) = creep_return(trial, d, dt, e.friction_regularisation);
+            let a = [dt * e.creep_rate[0], dt * e.creep_rate[1]];
+            let (s, j) = creep_return(trial, d, a);
             // ∂σ_trial/∂x = (w/δ_a, 0), ∂σ_trial/∂φ = (0, r_o/δ_c).
-            let (tx, tp) = (e.weight / d[0], e.wire_radius / d[1]);
+            let [tx, tp] = e.trial_slope;
             let ds = [[j[0][0] * tx, j[0][1] * tp], [j[1][0] * tx, j[1][1] * tp]];
             *new = s;
             e.pass(s, ds, &mut run);
@@ -1016,7 +1021,7 @@ mod tests {
             let mut s = [0.0, 0.0];
             for _ in 0..20_000 {
                 let trial = [s[0] + v * 0.6 * dt / d[0], s[1] + v * 0.8 * dt / d[1]];
-                s = creep_return(trial, d, dt, c_v).0;
+                s = creep_return(trial, d, [dt / (c_v * d[0]), dt / (c_v * d[1])]).0;
             }
             let n = s[0].hypot(s[1]);
             assert!((n - (c_v * v).tanh()).abs() < 1e-9, "v {v}: |sigma| {n}");
@@ -1101,9 +1106,9 @@ mod tests {
         assert_eq!(TANH_IS_ONE.tanh(), 1.0);
         let (c_v, dt, d) = (1e3, 1e-3, [3e-5, 4e-4]);
         // Sliding axially (the one-dimensional root above TANH_IS_ONE): σ = σ_trial/|σ_trial|.
-        let (s, _) = creep_return([1.8, 0.0], d, dt, c_v);
+        let (s, _) = creep_return([1.8, 0.0], d, [dt / (c_v * d[0]), dt / (c_v * d[1])]);
         assert_eq!(s, [1.0, 0.0]);
-        let (s, _) = creep_return([-1.8, 0.0], d, dt, c_v);
+        let (s, _) = creep_return([-1.8, 0.0], d, [dt / (c_v * d[0]), dt / (c_v * d[1])]);
         assert_eq!(s, [-1.0, 0.0]);
         // ∂σ/∂σ_trial against central differences: below and above saturation, one and two
         // directions.
@@ -1116,14 +1121,14 @@ mod tests {
             [-2.5, 0.7],
             [0.0, 0.8],
         ] {
-            let (_, jac) = creep_return(trial, d, dt, c_v);
+            let (_, jac) = creep_return(trial, d, [dt / (c_v * d[0]), dt / (c_v * d[1])]);
             for j in 0..2 {
                 let h = 1e-7;
                 let (mut tp, mut tm) = (trial, trial);
                 tp[j] += h;
                 tm[j] -= h;
-                let (sp, _) = creep_return(tp, d, dt, c_v);
-                let (sm, _) = creep_return(tm, d, dt, c_v);
+                let (sp, _) = creep_return(tp, d, [dt / (c_v * d[0]), dt / (c_v * d[1])]);
+                let (sm, _) = creep_return(tm, d, [dt / (c_v * d[0]), dt / (c_v * d[1])]);
                 for i in 0..2 {
                     let fd = (sp[i] - sm[i]) / (2.0 * h);
                     assert!(
