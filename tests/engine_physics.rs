@@ -224,6 +224,51 @@ fn check_tangents(points: ContactPointsSpec, lagged: bool) {
     );
 }
 
+/// The implicit stages take the friction's lag at the predictor without evaluating the loads
+/// again (src/integrator/tr_bdf2.rs): that holds only if the lagged law, at the configuration
+/// whose normal forces and frames it holds, gives the thesis law's loads.
+#[test]
+fn lagged_friction_at_its_own_lag_gives_the_thesis_loads() {
+    for points in [
+        ContactPointsSpec::NodesAndMidpoints,
+        ContactPointsSpec::Line,
+    ] {
+        let mut sc = scene("ch4_translation.json");
+        sc.tube.as_mut().expect("tube").contact_points = points;
+        sc.contact.mu = 0.5;
+        sc.inputs.rotation = Profile::Sine {
+            amplitude: 1.0,
+            frequency: 5.0,
+            start_time: 0.0,
+        };
+        let v = valid(&sc);
+        let mut sim = Simulation::new(&v).expect("equilibrium");
+        sim.advance_to(0.012).expect("advance");
+        let t = sim.time();
+        let s = sim.nodes().clone();
+        let model = sim.model_mut();
+        model.release_friction_lag();
+        let thesis = loads_of(model, t, &s);
+        assert!(model.report(t, &s).unwrap().contact.count >= 10);
+        model.lag_friction();
+        let lagged = loads_of(model, t, &s);
+        model.release_friction_lag();
+        let scale = thesis.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        let worst = thesis
+            .iter()
+            .zip(&lagged)
+            .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+        println!(
+            "{points:?}: |lagged − thesis| {:.1e} of {scale:.2e}",
+            worst / scale
+        );
+        assert!(
+            worst <= 1e-12 * scale,
+            "{points:?}: lagged loads differ by {worst:.3e} (scale {scale:.3e})"
+        );
+    }
+}
+
 #[test]
 fn rigid_motion_of_an_unstrained_wire_gives_zero_internal_forces() {
     let l0: f64 = 0.05;

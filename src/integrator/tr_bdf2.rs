@@ -44,6 +44,12 @@ const MAX_DAMPED_ITERATIONS: usize = 12;
 /// A lag update that moves no normal force by more than this (relative to the largest) leaves the
 /// stage's solution as it is.
 const LAG_UNCHANGED: f64 = 1e-12;
+/// Contraction rate of the line-search stage solver above which stale tangents are taken afresh
+/// (from the second iteration on). A tangent evaluation and factorisation cost a few residual
+/// evaluations, so a rate above this loses more iterations than a refresh costs: on the default
+/// scene run dynamically (2 s, rtol 1e-4) 0.15 needs 2376 steps, 20834 Newton iterations and 30
+/// Newton failures, Hairer–Wanner's 0.5 from the third iteration on 2552, 24605 and 164.
+const STALE_TANGENT_RATE: f64 = 0.15;
 /// Residual evaluations of one line search.
 const MAX_LINE_SEARCH_EVALUATIONS: usize = 8;
 /// Newton iterations per stage whose correction the system may shorten (its trust region), on
@@ -1186,7 +1192,11 @@ impl TrBdf2 {
         let hd = geometry.0;
         let constrained = sys.chain_lengths().is_some();
         let mut verifying_lag = false;
-        sys.lag_friction();
+        // The first lag is taken at the predictor, where the residual is evaluated anyway: the
+        // lagged law equals the thesis law at its own lag, so the residual stands, and the
+        // predictor is closer to the stage's solution than the last stage's end is (on the
+        // default scene run dynamically: 24605 Newton iterations against 38209).
+        sys.release_friction_lag();
         let max_it = self.params.max_newton_iterations;
         let mut prev_norm = f64::INFINITY;
         let mut refreshed = false;
@@ -1195,6 +1205,7 @@ impl TrBdf2 {
         if !self.stage_residual(sys, stage, t_stage, geometry) {
             return Ok(false);
         }
+        sys.lag_friction();
         while it < max_it {
             it += 1;
             self.stats.newton_iterations += 1;
@@ -1263,7 +1274,7 @@ impl TrBdf2 {
             // on while it stays slow). A large correction after a refresh is no failure: the
             // line search keeps each step on the potential's way down.
             // The fast part first (contact and friction), all of them if that was not enough.
-            if newton::progress(it, rate, false) != Progress::Continue {
+            if it > 1 && rate > STALE_TANGENT_RATE {
                 if fast_refreshed || !self.cache.split {
                     self.tangents_valid = false;
                     refreshed = true;
