@@ -269,6 +269,79 @@ fn lagged_friction_at_its_own_lag_gives_the_thesis_loads() {
     }
 }
 
+/// The stage solver moves the friction's lag to each new iterate without evaluating the loads
+/// again (`relag_friction`, src/integrator/tr_bdf2.rs): the loads evaluated at a state under an
+/// older lag, plus the change it reports, must be the thesis law's loads at that state.
+#[test]
+fn moving_the_lag_corrects_the_loads_to_the_thesis_law() {
+    for points in [
+        ContactPointsSpec::NodesAndMidpoints,
+        ContactPointsSpec::Line,
+    ] {
+        let mut sc = scene("ch4_translation.json");
+        sc.tube.as_mut().expect("tube").contact_points = points;
+        sc.contact.mu = 0.5;
+        sc.inputs.rotation = Profile::Sine {
+            amplitude: 1.0,
+            frequency: 5.0,
+            start_time: 0.0,
+        };
+        let v = valid(&sc);
+        let mut sim = Simulation::new(&v).expect("equilibrium");
+        sim.advance_to(0.010).expect("advance");
+        let (t_a, s_a) = (sim.time(), sim.nodes().clone());
+        sim.advance_to(0.012).expect("advance");
+        let (t_b, s_b) = (sim.time(), sim.nodes().clone());
+        let n = s_b.len();
+        let model = sim.model_mut();
+        model.release_friction_lag();
+        let thesis = loads_of(model, t_b, &s_b);
+        // Lag at state a, evaluate at state b (as a line search does), then move the lag.
+        loads_of(model, t_a, &s_a);
+        model.lag_friction();
+        let stale = loads_of(model, t_b, &s_b);
+        let mut df = vec![Vector3::zeros(); n];
+        let mut dtau = vec![Vector3::zeros(); n];
+        model.relag_friction(&mut df, &mut dtau);
+        let moved = loads_of(model, t_b, &s_b);
+        model.release_friction_lag();
+        let delta: Vec<f64> = (0..n)
+            .flat_map(|i| {
+                df[i]
+                    .iter()
+                    .chain(dtau[i].iter())
+                    .copied()
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        let scale = thesis.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        let gap = |a: &[f64], b: &[f64]| {
+            a.iter()
+                .zip(b)
+                .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()))
+                / scale
+        };
+        let corrected: Vec<f64> = stale.iter().zip(&delta).map(|(a, d)| a + d).collect();
+        let (lag_effect, err, err_moved) = (
+            gap(&stale, &thesis),
+            gap(&corrected, &thesis),
+            gap(&moved, &thesis),
+        );
+        println!(
+            "{points:?}: old lag {lag_effect:.1e}, corrected {err:.1e}, evaluated under the moved lag {err_moved:.1e} (of {scale:.2e})"
+        );
+        assert!(
+            lag_effect > 1e-6,
+            "{points:?}: the old lag made no difference"
+        );
+        assert!(err <= 1e-12, "{points:?}: corrected loads off by {err:.3e}");
+        assert!(
+            err_moved <= 1e-12,
+            "{points:?}: moved lag off by {err_moved:.3e}"
+        );
+    }
+}
+
 #[test]
 fn rigid_motion_of_an_unstrained_wire_gives_zero_internal_forces() {
     let l0: f64 = 0.05;

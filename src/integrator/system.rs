@@ -126,6 +126,16 @@ pub trait MechanicalSystem {
     fn lag_friction(&mut self) -> f64 {
         0.0
     }
+    /// Moves the lag to the last load evaluation ([`MechanicalSystem::lag_friction`]) and writes
+    /// into `df`, `dtau` (one entry per free node) what that changes in the evaluation's loads:
+    /// the lagged law at its own lag is the thesis law, so the loads `loads` returned plus these
+    /// are the loads at the same state under the new lag, without evaluating them again. Returns
+    /// the change of the friction power \[W\]. Without friction (the default) nothing changes.
+    fn relag_friction(&mut self, df: &mut [Vector3<f64>], dtau: &mut [Vector3<f64>]) -> f64 {
+        df.fill(Vector3::zeros());
+        dtau.fill(Vector3::zeros());
+        0.0
+    }
     /// Ends the lag: the friction uses the current normal force again.
     fn release_friction_lag(&mut self) {}
     /// The plane the system's motion is confined to when it runs as a planar model (three

@@ -41,14 +41,11 @@ const E3: f64 = D - D / 3.0;
 /// Newton iterations per stage whose step the line search shortened, on top of
 /// `max_newton_iterations`.
 const MAX_DAMPED_ITERATIONS: usize = 12;
-/// A lag update that moves no normal force by more than this (relative to the largest) leaves the
-/// stage's solution as it is.
-const LAG_UNCHANGED: f64 = 1e-12;
 /// Contraction rate of the line-search stage solver above which stale tangents are taken afresh
 /// (from the second iteration on). A tangent evaluation and factorisation cost a few residual
-/// evaluations, so a rate above this loses more iterations than a refresh costs: on the default
-/// scene run dynamically (2 s, rtol 1e-4) 0.15 needs 2376 steps, 20834 Newton iterations and 30
-/// Newton failures, Hairer–Wanner's 0.5 from the third iteration on 2552, 24605 and 164.
+/// evaluations, so a rate above this loses more iterations than a refresh costs (docs/engine.md
+/// has the counts: Hairer–Wanner's 0.5 from the third iteration on needed more iterations and
+/// more Newton failures on every contact scene).
 const STALE_TANGENT_RATE: f64 = 0.15;
 /// Residual evaluations of one line search.
 const MAX_LINE_SEARCH_EVALUATIONS: usize = 8;
@@ -265,6 +262,9 @@ pub struct TrBdf2 {
     tangents_valid: bool,
     f: Vec<Vector3<f64>>,
     tau: Vec<Vector3<f64>>,
+    /// What moving the friction's lag changes in the last evaluation's loads (per free node).
+    relag_f: Vec<Vector3<f64>>,
+    relag_tau: Vec<Vector3<f64>>,
     rhs: Vec<f64>,
     /// The stage residual (7 entries per node) and the Newton direction (line search).
     res: Vec<f64>,
@@ -327,6 +327,8 @@ impl TrBdf2 {
             jacobian_reuse: true,
             f: vec![Vector3::zeros(); n_nodes],
             tau: vec![Vector3::zeros(); n_nodes],
+            relag_f: vec![Vector3::zeros(); n_nodes],
+            relag_tau: vec![Vector3::zeros(); n_nodes],
             rhs: vec![0.0; 7 * n_nodes],
             res: vec![0.0; 7 * n_nodes],
             dir: vec![0.0; 7 * n_nodes],
@@ -1171,16 +1173,21 @@ impl TrBdf2 {
     /// Newton solve of one implicit stage; true on convergence.
     ///
     /// The stage is the minimisation of an incremental potential: inertia, elastic energy, the
-    /// wall's potential and the friction's dissipation potential with the normal force lagged
-    /// ([`MechanicalSystem::lag_friction`]), whose gradient is the residual. Each Newton
-    /// direction d is followed by an exact line search along d on that potential: the root of
-    /// g(s) = d·r(y + s·d) (the potential's slope along d) in (0, 1] by the Illinois method when the
-    /// full step overshoots the minimum (g(1) > ½|g(0)|). On regularised friction a full step
-    /// across a reversal of the sliding (where tanh saturates between iterate and solution)
-    /// overshoots by orders of magnitude; the search stops it where the potential is least.
-    /// When the iterate has converged, the lag is updated to it (outer iteration) and the stage is
-    /// done when the correction the updated lag asks for is within Newton's tolerance; otherwise
-    /// Newton goes on.
+    /// wall's potential and the friction's dissipation potential with the normal force and
+    /// contact frame lagged ([`MechanicalSystem::lag_friction`]), whose gradient is the residual.
+    /// Each Newton direction d is followed by an exact line search along d on that potential:
+    /// the root of g(s) = d·r(y + s·d) (the potential's slope along d) in (0, 1] by the Illinois
+    /// method when the full step overshoots the minimum (g(1) > ½|g(0)|). On regularised friction
+    /// a full step across a reversal of the sliding (where tanh saturates between iterate and
+    /// solution) overshoots by orders of magnitude; the search stops it where the potential is
+    /// least.
+    ///
+    /// The lag follows the iterate: it is taken at the predictor and moved to each new iterate
+    /// ([`TrBdf2::relag`]). The lagged law at its own lag is the thesis law, so every Newton
+    /// direction is the thesis residual's, each line search runs on a convex potential, and the
+    /// converged stage satisfies the thesis law with no outer iteration on the lag. While the lag
+    /// moves, the residual function changes from one iteration to the next and the contraction
+    /// rate bounds nothing: the correction itself must then be within Newton's tolerance.
     fn solve_stage<S: MechanicalSystem>(
         &mut self,
         sys: &mut S,
@@ -1191,21 +1198,17 @@ impl TrBdf2 {
     ) -> Result<bool, IntegrationError> {
         let hd = geometry.0;
         let constrained = sys.chain_lengths().is_some();
-        let mut verifying_lag = false;
-        // The first lag is taken at the predictor, where the residual is evaluated anyway: the
-        // lagged law equals the thesis law at its own lag, so the residual stands, and the
-        // predictor is closer to the stage's solution than the last stage's end is (on the
-        // default scene run dynamically: 24605 Newton iterations against 38209).
-        sys.release_friction_lag();
         let max_it = self.params.max_newton_iterations;
         let mut prev_norm = f64::INFINITY;
         let mut refreshed = false;
         let (mut fast_stale, mut fast_refreshed) = (false, false);
         let (mut it, mut damped) = (0, 0);
+        sys.release_friction_lag();
         if !self.stage_residual(sys, stage, t_stage, geometry) {
             return Ok(false);
         }
         sys.lag_friction();
+        let mut lag_moved = false;
         while it < max_it {
             it += 1;
             self.stats.newton_iterations += 1;
@@ -1231,28 +1234,21 @@ impl TrBdf2 {
             if !norm.is_finite() {
                 return Ok(false);
             }
-            if verifying_lag && norm < newton::NEWTON_TOLERANCE
-                || !verifying_lag && newton::converged(it, norm, prev_norm)
-            {
+            let converged = if lag_moved {
+                norm < newton::NEWTON_TOLERANCE
+            } else {
+                newton::converged(it, norm, prev_norm)
+            };
+            if converged {
                 Self::move_stage(stage, &self.dir, 1.0, constrained);
                 Self::stage_configuration(stage, geometry.1, hd, geometry.2, &mut self.trial);
-                // Outer iteration: the lag follows the converged iterate; the correction the
-                // new lag asks for (in the error test's units) must be within Newton's tolerance.
-                if verifying_lag || sys.lag_friction() <= LAG_UNCHANGED {
-                    return Ok(true);
-                }
-                if !self.stage_residual(sys, stage, t_stage, geometry) {
-                    return Ok(false);
-                }
-                verifying_lag = true;
-                prev_norm = f64::INFINITY;
-                continue;
+                return Ok(true);
             }
-            verifying_lag = false;
             let s = self.line_search(sys, stage, t_stage, geometry, constrained)?;
             if s == 0.0 {
                 return Ok(false);
             }
+            lag_moved = self.relag(sys, stage);
             if s < 1.0 {
                 // A damped step is no Newton step: no rate test, its own budget; the tangents
                 // were wrong where the step went, so take them again at the new iterate.
@@ -1286,6 +1282,24 @@ impl TrBdf2 {
             prev_norm = norm;
         }
         Ok(false)
+    }
+
+    /// Moves the friction's lag to the stage's current iterate, whose residual is in `res`, and
+    /// corrects `res` (and the stage's friction power) to the new lag: the residual of the thesis
+    /// law there ([`MechanicalSystem::relag_friction`]). True when that changed the residual.
+    fn relag<S: MechanicalSystem>(&mut self, sys: &mut S, stage: &mut Stage) -> bool {
+        let dp = sys.relag_friction(&mut self.relag_f[..self.n], &mut self.relag_tau[..self.n]);
+        stage.power[0] += dp;
+        let mut moved = false;
+        for i in 0..self.n {
+            for a in 0..3 {
+                let (df, dt) = (self.relag_f[i][a], self.relag_tau[i][a]);
+                moved |= df != 0.0 || dt != 0.0;
+                self.res[7 * i + a] -= df;
+                self.res[7 * i + 3 + a] -= dt;
+            }
+        }
+        moved
     }
 
     /// The line search of [`TrBdf2::solve_stage`] along `dir` from the stage's current unknowns,

@@ -160,6 +160,12 @@ pub struct WireModel {
     /// The friction uses `lag` (an implicit stage is being solved) instead of the current normal
     /// force.
     lag_active: bool,
+    /// From the last f64 load evaluation under a lag, per node (node 0 first, as `load_f`): the
+    /// thesis law's loads at that state minus the lagged law's (force, moment), and the same
+    /// difference of the friction power, for [`MechanicalSystem::relag_friction`].
+    relag_f: Vec<Vector3<f64>>,
+    relag_m: Vec<Vector3<f64>>,
+    relag_power: f64,
     /// Per contact site, the broad-phase anchor (None: search next time). Unused when off.
     anchors: Vec<Option<BroadPhaseAnchor>>,
     broad_phase: bool,
@@ -194,6 +200,30 @@ pub struct WireModel {
     summary: ContactSummary,
     spring_force: f64,
     actuator_wrench: (Vector3<f64>, Vector3<f64>),
+}
+
+/// Adds the load (force, moment) \[N, N·m\] of contact site `site` to the nodal loads `f`, `m`
+/// (all nodes, node 0 first): at its node, or shared between its element's two nodes.
+fn add_site_load(
+    site: ContactSite,
+    r: &[Matrix3<f64>],
+    load: (Vector3<f64>, Vector3<f64>),
+    f: &mut [Vector3<f64>],
+    m: &mut [Vector3<f64>],
+) {
+    match site {
+        ContactSite::Node(i) => {
+            f[i] += load.0;
+            m[i] += load.1;
+        }
+        ContactSite::Interior(e, h) => {
+            let d = h.distribute(&r[e], &r[e + 1], &load.0, &load.1);
+            f[e] += d[0];
+            m[e] += d[1];
+            f[e + 1] += d[2];
+            m[e + 1] += d[3];
+        }
+    }
 }
 
 impl std::fmt::Debug for WireModel {
@@ -702,6 +732,9 @@ impl WireModel {
             normals: vec![None; n_sites],
             lag: vec![None; n_sites],
             lag_active: false,
+            relag_f: vec![Vector3::zeros(); n_nodes],
+            relag_m: vec![Vector3::zeros(); n_nodes],
+            relag_power: 0.0,
             anchors: vec![None; n_sites],
             broad_phase: scene.fidelity.broad_phase,
             plane: scene.fidelity.planar,
@@ -835,6 +868,11 @@ impl WireModel {
             self.sigma[e] = sigma;
         }
         let mut summary = ContactSummary::default();
+        if self.lag_active {
+            self.relag_f.fill(Vector3::zeros());
+            self.relag_m.fill(Vector3::zeros());
+            self.relag_power = 0.0;
+        }
         if let Some(tube) = &self.tube {
             for (k, &(site, weight)) in tube.sites.iter().enumerate() {
                 let (xo, vo, wo) = site_kinematics(site, &self.all);
@@ -842,11 +880,14 @@ impl WireModel {
                 self.normals[k] = None;
                 let mut load = (Vector3::zeros(), Vector3::zeros());
                 let mut loaded = false;
+                // Under a lag: the thesis friction at this state minus the lagged one.
+                let mut relag = (Vector3::zeros(), Vector3::zeros(), 0.0);
                 if let (true, Some(lag)) = (self.lag_active, self.lag[k]) {
                     loaded = true;
                     // Friction with the lagged normal force acts whether or not the point is in
                     // contact now (the stage's outer iteration updates the lag).
                     let fr = tube.law.lagged_friction(&vo, &wo, &lag);
+                    relag = (-fr.force, -fr.moment, -fr.power);
                     summary.friction_power += fr.power;
                     let p_contact = xo + lag.e1 * tube.law.r_o;
                     summary.tube_force -= fr.force;
@@ -871,10 +912,17 @@ impl WireModel {
                             {
                                 if cl.f_n < 0.0 {
                                     summary.count += 1;
-                                    self.normals[k] = Some(LaggedNormal {
+                                    let now = LaggedNormal {
                                         f_n: cl.f_n,
                                         e1: cl.e1,
-                                    });
+                                    };
+                                    self.normals[k] = Some(now);
+                                    if lagged && tube.law.mu > 0.0 {
+                                        let fr = tube.law.lagged_friction(&vo, &wo, &now);
+                                        relag.0 += fr.force;
+                                        relag.1 += fr.moment;
+                                        relag.2 += fr.power;
+                                    }
                                     if tube.law.mu > 0.0 && !lagged {
                                         self.slips[k] = Some((cl.slip, cl.e1));
                                     }
@@ -895,18 +943,11 @@ impl WireModel {
                     continue;
                 }
                 summary.max_force = summary.max_force.max(load.0.norm());
-                match site {
-                    ContactSite::Node(i) => {
-                        self.load_f[i] += load.0;
-                        self.load_m[i] += load.1;
-                    }
-                    ContactSite::Interior(e, h) => {
-                        let d = h.distribute(&self.all.r[e], &self.all.r[e + 1], &load.0, &load.1);
-                        self.load_f[e] += d[0];
-                        self.load_m[e] += d[1];
-                        self.load_f[e + 1] += d[2];
-                        self.load_m[e + 1] += d[3];
-                    }
+                add_site_load(site, &self.all.r, load, &mut self.load_f, &mut self.load_m);
+                if self.lag_active {
+                    self.relag_power += relag.2;
+                    let d = (relag.0, relag.1);
+                    add_site_load(site, &self.all.r, d, &mut self.relag_f, &mut self.relag_m);
                 }
             }
         }
@@ -1344,6 +1385,25 @@ impl MechanicalSystem for WireModel {
         } else {
             change / scale.max(f64::MIN_POSITIVE)
         }
+    }
+    fn relag_friction(&mut self, df: &mut [Vector3<f64>], dtau: &mut [Vector3<f64>]) -> f64 {
+        let n = df.len();
+        if !self.lag_active {
+            df.fill(Vector3::zeros());
+            dtau.fill(Vector3::zeros());
+            return 0.0;
+        }
+        df.copy_from_slice(&self.relag_f[1..=n]);
+        dtau.copy_from_slice(&self.relag_m[1..=n]);
+        if let Some(pl) = &self.plane {
+            for (fi, ti) in df.iter_mut().zip(dtau.iter_mut()) {
+                *fi = pl.e1 * pl.e1.dot(fi) + pl.e2 * pl.e2.dot(fi);
+                *ti = pl.normal * pl.normal.dot(ti);
+            }
+        }
+        let power = self.relag_power;
+        self.lag_friction();
+        power
     }
     fn release_friction_lag(&mut self) {
         self.lag_active = false;
