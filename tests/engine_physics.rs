@@ -521,6 +521,31 @@ fn static_equilibrium_converges_in_non_planar_tubes() {
     }
 }
 
+#[test]
+fn static_equilibrium_with_the_tip_beyond_an_exit_that_bends_back() {
+    // Found by the stress test (seed 78): a 1.01 m nitinol wire in a tube of two arcs and two
+    // Béziers whose tip lies 2.2 cm beyond the exit. The nodes beyond the exit had their
+    // perpendicular feet on the tube's earlier arcs, 0.3 m away, and were pulled there by wall
+    // forces of tens of newtons; the static solver stalled where a foot jumped between two
+    // such arcs. Beyond the exit a point has no foot (Centerline::project): the wire starts.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/stress_cases");
+    let s = Scene::from_file(&dir.join("static_eq_tip_beyond_a_bent_back_exit.json"))
+        .expect("scene parses");
+    let v = valid(&s);
+    let tube_length = v.tube.as_ref().unwrap().centerline.length();
+    let tip_s = v.wire.proximal_arclength + v.wire.length;
+    assert!(
+        tip_s > tube_length + 0.02,
+        "tip at s = {tip_s} m, exit {tube_length} m"
+    );
+    let mut sim = Simulation::new(&v).unwrap_or_else(|e| panic!("static equilibrium failed: {e}"));
+    let tip0 = sim.outputs().unwrap().tip;
+    sim.advance_to(1e-3).expect("integrates");
+    let moved = (sim.outputs().unwrap().tip - tip0).norm();
+    println!("tip beyond the exit: the tip moves {moved:.2e} m in the first ms at rest");
+    assert!(moved < 1e-6, "not at rest, the tip moved {moved} m");
+}
+
 /// The line-search stage solver (lagged friction, exact line search on the incremental
 /// potential) solves the same equations as the trust-region solver: on the chapter-5 combined
 /// motion through the start of the rotation (1.75 s) the two runs agree on F_in and M_in to the

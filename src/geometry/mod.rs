@@ -38,6 +38,9 @@ pub const POSITION_TOLERANCE: f64 = 1e-9;
 pub const TANGENT_TOLERANCE: f64 = 1e-6;
 /// Tolerance \[m\] of [`Centerline::plane_normal`].
 pub const PLANARITY_TOLERANCE: f64 = 1e-12;
+/// A tube end nearer than a point's nearest perpendicular foot by more than this \[m\] makes
+/// the point one beyond that end (no foot; see [`Centerline::project`]).
+const END_MARGIN: f64 = 1e-12;
 
 /// Where a previous projection landed: the segment index and the local parameter of P_c on it
 /// (a line: arc length from the segment start \[m\]; an arc: turning angle from its start \[rad\]; a
@@ -821,7 +824,18 @@ impl Centerline {
                 }
             }
         }
-        best.map(|(i, h)| self.make(i, &h))
+        let (i, h) = best?;
+        // The centerline's nearest point may be one of its two ends, where no perpendicular foot
+        // lies: p is then beyond the entry or the exit (outside the tube, no contact), however
+        // near a perpendicular foot on a farther part of the tube is (a wire tip beyond the exit
+        // of a tube that bends back would otherwise be pulled onto that part). A foot clamped
+        // onto an end has the end's distance and stands.
+        let entry = self.segs.first().map_or(V3::zeros(), |g| g.start);
+        let to_end = (p - entry).norm().min((p - self.exit_point()).norm());
+        if to_end + END_MARGIN < h.distance {
+            return None;
+        }
+        Some(self.make(i, &h))
     }
 }
 

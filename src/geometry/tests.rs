@@ -249,3 +249,24 @@ fn a_hint_on_a_far_part_of_the_chain_does_not_stick() {
     assert!((pr.s - 0.05).abs() < 1e-15);
     assert!((pr.distance - 1e-3).abs() < 1e-15);
 }
+
+#[test]
+fn a_point_beyond_the_exit_of_a_tube_that_bends_back_has_no_foot() {
+    // A U-turn: entry line along +X to (0.1, 0, 0), a half turn of R = 0.05 m towards +Y, an exit
+    // line back along −X to (0.05, 0.1, 0). A point 2 cm beyond the exit lies 0.1 m above a
+    // perpendicular foot on the entry line, but the exit end is its nearest centerline point:
+    // it is outside the tube (no foot), not 0.1 m deep in the entry line's wall.
+    let cl = Centerline::new(&[line(0.1), arc(0.05, PI, [0.0, 1.0, 0.0]), line(0.05)]).unwrap();
+    let exit = cl.exit_point();
+    assert!((exit - V3::new(0.05, 0.1, 0.0)).norm() < 1e-15);
+    let beyond = V3::new(0.03, 0.1, 2e-3);
+    assert!(cl.project(&beyond, None).is_none());
+    // and with a warm start on the exit line (the foot has left its end: the global search)
+    let hint = cl.project(&V3::new(0.06, 0.1, 2e-3), None).unwrap().hint;
+    assert!(cl.project(&beyond, Some(hint)).is_none());
+    // the same point moved 1 cm back inside the exit has its foot on the exit line
+    let inside = cl.project(&V3::new(0.06, 0.1, 2e-3), None).unwrap();
+    assert_eq!(inside.hint.segment, 2);
+    assert!((inside.distance - 2e-3).abs() < 1e-15);
+    assert!((inside.s - (cl.length() - 0.01)).abs() < 1e-12);
+}
