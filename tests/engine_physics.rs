@@ -116,16 +116,7 @@ fn check_tangent_parts(
 }
 
 fn check_tangents(points: ContactPointsSpec, lagged: bool) {
-    let mut sc = scene("ch4_translation.json");
-    sc.tube.as_mut().expect("tube").contact_points = points;
-    sc.contact.mu = 0.5;
-    sc.inputs.rotation = Profile::Sine {
-        amplitude: 1.0,
-        frequency: 5.0,
-        start_time: 0.0,
-    };
-    let v = valid(&sc);
-    let mut sim = Simulation::new(&v).expect("equilibrium");
+    let mut sim = rotating_in_contact(points);
     sim.advance_to(0.012).expect("advance");
     let t = sim.time();
     let s = sim.nodes().clone();
@@ -224,25 +215,40 @@ fn check_tangents(points: ContactPointsSpec, lagged: bool) {
     );
 }
 
+/// The point rule of the thesis and the line contact along the elements.
+const BOTH_CONTACT_RULES: [ContactPointsSpec; 2] = [
+    ContactPointsSpec::NodesAndMidpoints,
+    ContactPointsSpec::Line,
+];
+
+/// Largest |a_i − b_i|.
+fn largest_difference(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()))
+}
+
+/// The default scene with μ = 0.5 and a 5 Hz rotation of 1 rad on top of its translation, with
+/// the given contact points, at its static equilibrium: sliding contacts in two directions.
+fn rotating_in_contact(points: ContactPointsSpec) -> Simulation {
+    let mut sc = scene("ch4_translation.json");
+    sc.tube.as_mut().expect("tube").contact_points = points;
+    sc.contact.mu = 0.5;
+    sc.inputs.rotation = Profile::Sine {
+        amplitude: 1.0,
+        frequency: 5.0,
+        start_time: 0.0,
+    };
+    Simulation::new(&valid(&sc)).expect("equilibrium")
+}
+
 /// The implicit stages take the friction's lag at the predictor without evaluating the loads
 /// again (src/integrator/tr_bdf2.rs): that holds only if the lagged law, at the configuration
 /// whose normal forces and frames it holds, gives the thesis law's loads.
 #[test]
 fn lagged_friction_at_its_own_lag_gives_the_thesis_loads() {
-    for points in [
-        ContactPointsSpec::NodesAndMidpoints,
-        ContactPointsSpec::Line,
-    ] {
-        let mut sc = scene("ch4_translation.json");
-        sc.tube.as_mut().expect("tube").contact_points = points;
-        sc.contact.mu = 0.5;
-        sc.inputs.rotation = Profile::Sine {
-            amplitude: 1.0,
-            frequency: 5.0,
-            start_time: 0.0,
-        };
-        let v = valid(&sc);
-        let mut sim = Simulation::new(&v).expect("equilibrium");
+    for points in BOTH_CONTACT_RULES {
+        let mut sim = rotating_in_contact(points);
         sim.advance_to(0.012).expect("advance");
         let t = sim.time();
         let s = sim.nodes().clone();
@@ -254,10 +260,7 @@ fn lagged_friction_at_its_own_lag_gives_the_thesis_loads() {
         let lagged = loads_of(model, t, &s);
         model.release_friction_lag();
         let scale = thesis.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-        let worst = thesis
-            .iter()
-            .zip(&lagged)
-            .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+        let worst = largest_difference(&thesis, &lagged);
         println!(
             "{points:?}: |lagged − thesis| {:.1e} of {scale:.2e}",
             worst / scale
@@ -274,20 +277,8 @@ fn lagged_friction_at_its_own_lag_gives_the_thesis_loads() {
 /// older lag, plus the change it reports, must be the thesis law's loads at that state.
 #[test]
 fn moving_the_lag_corrects_the_loads_to_the_thesis_law() {
-    for points in [
-        ContactPointsSpec::NodesAndMidpoints,
-        ContactPointsSpec::Line,
-    ] {
-        let mut sc = scene("ch4_translation.json");
-        sc.tube.as_mut().expect("tube").contact_points = points;
-        sc.contact.mu = 0.5;
-        sc.inputs.rotation = Profile::Sine {
-            amplitude: 1.0,
-            frequency: 5.0,
-            start_time: 0.0,
-        };
-        let v = valid(&sc);
-        let mut sim = Simulation::new(&v).expect("equilibrium");
+    for points in BOTH_CONTACT_RULES {
+        let mut sim = rotating_in_contact(points);
         sim.advance_to(0.010).expect("advance");
         let (t_a, s_a) = (sim.time(), sim.nodes().clone());
         sim.advance_to(0.012).expect("advance");
@@ -315,12 +306,7 @@ fn moving_the_lag_corrects_the_loads_to_the_thesis_law() {
             })
             .collect();
         let scale = thesis.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-        let gap = |a: &[f64], b: &[f64]| {
-            a.iter()
-                .zip(b)
-                .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()))
-                / scale
-        };
+        let gap = |a: &[f64], b: &[f64]| largest_difference(a, b) / scale;
         let corrected: Vec<f64> = stale.iter().zip(&delta).map(|(a, d)| a + d).collect();
         let (lag_effect, err, err_moved) = (
             gap(&stale, &thesis),
