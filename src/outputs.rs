@@ -49,6 +49,9 @@ pub const COLUMNS: &[(&str, &str)] = &[
     ("max_bending_stress", "Pa"),
     ("friction_energy", "J"),
 ];
+/// Number of output values, [`COLUMNS`]'s length.
+pub const N_VALUES: usize = 35;
+const _: () = assert!(COLUMNS.len() == N_VALUES);
 
 /// One sample of every output.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -78,7 +81,14 @@ pub struct Outputs {
 impl Outputs {
     /// Values in the order of [`COLUMNS`].
     pub fn values(&self) -> Vec<f64> {
-        let mut v = vec![
+        self.value_array().to_vec()
+    }
+
+    /// [`Outputs::values`] without the allocation (for the per-step finiteness check).
+    pub fn value_array(&self) -> [f64; N_VALUES] {
+        let (t, f, m) = (&self.tip, &self.f_prox, &self.m_prox);
+        let (fp, mp, c) = (&self.f_platform, &self.m_platform, &self.f_cell);
+        [
             self.time,
             self.x_in,
             self.theta_in,
@@ -86,23 +96,35 @@ impl Outputs {
             self.theta_out,
             self.v_out,
             self.omega_out,
-            self.tip.x,
-            self.tip.y,
-            self.tip.z,
+            t.x,
+            t.y,
+            t.z,
             self.f_in,
             self.m_in,
-        ];
-        v.extend(self.f_prox.iter());
-        v.extend(self.m_prox.iter());
-        v.push(self.f_out);
-        v.extend(self.f_platform.iter());
-        v.extend(self.m_platform.iter());
-        v.extend(self.f_cell.iter());
-        v.push(self.contact_count as f64);
-        v.push(self.max_contact_force);
-        v.push(self.max_bending_stress);
-        v.push(self.friction_energy);
-        v
+            f.x,
+            f.y,
+            f.z,
+            m.x,
+            m.y,
+            m.z,
+            self.f_out,
+            fp.x,
+            fp.y,
+            fp.z,
+            mp.x,
+            mp.y,
+            mp.z,
+            c[0],
+            c[1],
+            c[2],
+            c[3],
+            c[4],
+            c[5],
+            self.contact_count as f64,
+            self.max_contact_force,
+            self.max_bending_stress,
+            self.friction_energy,
+        ]
     }
 
     /// Inverse of [`Outputs::values`]; None if the length is wrong.
@@ -137,7 +159,7 @@ impl Outputs {
 
     /// True when every value is finite (the chokepoint before anything leaves the engine).
     pub fn is_finite(&self) -> bool {
-        self.values().iter().all(|v| v.is_finite())
+        self.value_array().iter().all(|v| v.is_finite())
     }
 }
 

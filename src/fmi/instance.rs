@@ -464,7 +464,8 @@ impl Instance {
 
     fn set_outputs(&mut self, outputs: Outputs) {
         self.outputs = outputs;
-        self.output_values = outputs.values();
+        self.output_values.clear();
+        self.output_values.extend_from_slice(&outputs.value_array());
     }
 
     fn load_scene(&self) -> FmiResult<Scene> {

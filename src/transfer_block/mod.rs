@@ -208,50 +208,7 @@ impl TransferBlock {
             max_bending_stress: self.bending_stress,
             friction_energy: st.friction_energy,
         };
-        // Every field (an exhaustive pattern: a new field must be added here), without the
-        // allocation of Outputs::is_finite.
-        let Outputs {
-            time,
-            x_in,
-            theta_in,
-            x_out,
-            theta_out,
-            v_out,
-            omega_out,
-            tip,
-            f_in,
-            m_in,
-            f_prox,
-            m_prox,
-            f_out,
-            f_platform,
-            m_platform,
-            f_cell,
-            contact_count: _,
-            max_contact_force,
-            max_bending_stress,
-            friction_energy,
-        } = &out;
-        let scalars = [
-            *time,
-            *x_in,
-            *theta_in,
-            *x_out,
-            *theta_out,
-            *v_out,
-            *omega_out,
-            *f_in,
-            *m_in,
-            *f_out,
-            *max_contact_force,
-            *max_bending_stress,
-            *friction_energy,
-        ];
-        let vectors = [tip, f_prox, m_prox, f_platform, m_platform];
-        if scalars.iter().all(|v| v.is_finite())
-            && vectors.iter().all(|v| v.iter().all(|c| c.is_finite()))
-            && f_cell.iter().all(|v| v.is_finite())
-        {
+        if out.is_finite() {
             Ok(out)
         } else {
             Err(format!(
