@@ -83,6 +83,35 @@ fn capstan_holds_within_1_5_percent_with_a_long_straight_entry() {
     assert!(dr.abs() < 0.015 && dp.abs() < 0.015);
 }
 
+/// Guards `contact.friction: "coulomb"`: on the long-entry bend with a c_v so small (20 s/m) that
+/// the regularised law slides at only tanh(c_v·v) ≈ 0.85–0.99 of μF_n during the strokes, the
+/// capstan ln(F_in/F_out) = μθ falls short by several per cent; the Coulomb law, which ignores
+/// c_v, must give μθ within 0.5 % in both directions.
+#[test]
+fn coulomb_friction_gives_the_capstan_where_the_regularised_law_falls_short() {
+    use instrument_in_tube::scene::FrictionSpec;
+    let mut sc = scene("ch4_capstan_long_entry.json");
+    sc.contact.c_v = 20.0;
+    let (retract, push, dr, dp) = capstan_deviations(&sc);
+    println!(
+        "regularised, c_v = 20 s/m: retract {retract:.5} ({:+.2} %), push {push:.5} ({:+.2} %)",
+        100.0 * dr,
+        100.0 * dp
+    );
+    assert!(
+        dr < -0.03 && dp < -0.03,
+        "the regularised law must fall short"
+    );
+    sc.contact.friction = FrictionSpec::Coulomb;
+    let (retract, push, dr, dp) = capstan_deviations(&sc);
+    println!(
+        "coulomb: retract {retract:.5} ({:+.3} %), push {push:.5} ({:+.3} %)",
+        100.0 * dr,
+        100.0 * dp
+    );
+    assert!(dr.abs() < 0.005 && dp.abs() < 0.005);
+}
+
 /// The chapter-4 scene with the proximal end `entry` metres before the arc (thesis: 0.05 m).
 fn ch4_with_entry(entry: f64) -> Scene {
     use instrument_in_tube::geometry::SegmentSpec;

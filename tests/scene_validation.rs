@@ -4,7 +4,8 @@
 use instrument_in_tube::geometry::SegmentSpec;
 use instrument_in_tube::inputs::Profile;
 use instrument_in_tube::scene::{
-    ContactPoints, ContactPointsSpec, Method, Scene, SceneError, TipSpringSpec, ValidatedScene,
+    ContactPoints, ContactPointsSpec, Friction, Method, Scene, SceneError, Switch, TipSpringSpec,
+    ValidatedScene, DEFAULT_NEWTON_TOLERANCE,
 };
 use serde_json::{json, Value};
 use std::f64::consts::PI;
@@ -954,6 +955,65 @@ fn friction_coefficient_must_be_non_negative() {
         json!(-0.2),
         "contact.mu",
         &[">= 0", "got -0.2"],
+    );
+}
+
+/// Guards `contact.friction: "coulomb"`: c_v from the velocity tolerance, the tighter Newton
+/// tolerance, and `fidelity.quasi_static: "auto"` resolved to off; the regularised law untouched.
+#[test]
+fn coulomb_friction_takes_c_v_and_newton_tolerance_from_the_velocity_tolerance() {
+    let mut v = base_json();
+    set(&mut v, "/contact", json!({ "mu": 0.2, "c_v": 50.0 }));
+    set(&mut v, "/solver/atol_velocity", json!(2e-5));
+    let reg = ok(&v);
+    assert_eq!(reg.contact.friction, Friction::Regularised);
+    assert_eq!(reg.contact.c_v, 50.0);
+    assert_eq!(reg.solver.newton_tolerance, DEFAULT_NEWTON_TOLERANCE);
+    assert_eq!(reg.fidelity.quasi_static, Switch::Auto);
+    set(&mut v, "/contact/friction", json!("coulomb"));
+    let cou = ok(&v);
+    assert_eq!(cou.contact.friction, Friction::Coulomb);
+    assert!((cou.contact.c_v - 3.0 / 2e-5).abs() < 1e-9 * cou.contact.c_v);
+    assert!((cou.solver.newton_tolerance - 0.01 * DEFAULT_NEWTON_TOLERANCE).abs() < 1e-15);
+    assert_eq!(cou.fidelity.quasi_static, Switch::Off);
+    assert_eq!(cou.contact.mu, 0.2);
+}
+
+#[test]
+fn coulomb_friction_needs_the_line_search_stages_and_a_dynamic_run() {
+    for (pointer, value, what) in [
+        (
+            "/solver/method",
+            json!("explicit"),
+            "solver.method \"explicit\"",
+        ),
+        (
+            "/solver/stage_solver",
+            json!("trust_region"),
+            "solver.stage_solver \"trust_region\"",
+        ),
+        (
+            "/fidelity/quasi_static",
+            json!("on"),
+            "fidelity.quasi_static \"on\"",
+        ),
+    ] {
+        let mut v = base_json();
+        set(&mut v, "/contact/friction", json!("coulomb"));
+        set(&mut v, pointer, value);
+        expect_invalid(&parse(&v), "contact.friction", &[what, "line_search"]);
+    }
+}
+
+#[test]
+fn unknown_friction_law_is_rejected() {
+    let mut v = base_json();
+    set(&mut v, "/contact/friction", json!("exact"));
+    let e = Scene::from_json_str(&v.to_string()).expect_err("unknown law");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("regularised") && msg.contains("coulomb"),
+        "{msg}"
     );
 }
 

@@ -2,16 +2,12 @@
 //! [`super::quasi_static`]). Norms are weighted RMS norms of the correction in units of the error
 //! tolerance (dimensionless); the rate is the ratio of successive norms.
 
-/// Correction norm (in error-scale units) below which an iteration has converged.
-pub(crate) const NEWTON_TOLERANCE: f64 = 0.05;
-
 /// True when iteration `it` (1-based) with correction `norm` has converged: the norm is below
-/// [`NEWTON_TOLERANCE`], or (from the second iteration on, contracting at rate ρ = norm/prev < 0.9)
-/// the estimated remaining error ρ·norm/(1 − ρ) is.
-pub(crate) fn converged(it: usize, norm: f64, prev_norm: f64) -> bool {
+/// `tol` ([`crate::scene::SolverParams::newton_tolerance`]), or (from the second iteration on,
+/// contracting at rate ρ = norm/prev < 0.9) the estimated remaining error ρ·norm/(1 − ρ) is.
+pub(crate) fn converged(it: usize, norm: f64, prev_norm: f64, tol: f64) -> bool {
     let rate = norm / prev_norm;
-    norm < NEWTON_TOLERANCE
-        || (it > 1 && rate < 0.9 && norm * rate / (1.0 - rate) < NEWTON_TOLERANCE)
+    norm < tol || (it > 1 && rate < 0.9 && norm * rate / (1.0 - rate) < tol)
 }
 
 /// What to do after an iteration that did not converge.

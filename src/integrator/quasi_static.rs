@@ -320,7 +320,7 @@ impl QuasiStatic {
                 self.tangents_valid = false;
                 continue;
             }
-            if newton::converged(it, norm, prev_norm) {
+            if newton::converged(it, norm, prev_norm, self.params.newton_tolerance) {
                 Self::set_rates(&mut self.trial, xn, h);
                 return Ok(Some(power));
             }

@@ -977,7 +977,7 @@ impl TrBdf2 {
                 fast_stale = true;
                 continue;
             }
-            if newton::converged(it, norm, prev_norm) {
+            if newton::converged(it, norm, prev_norm, self.params.newton_tolerance) {
                 // Update the configuration to the final iterate.
                 Self::stage_configuration(stage, base, hd, rn, &mut self.trial);
                 return Ok(true);
@@ -1235,9 +1235,9 @@ impl TrBdf2 {
                 return Ok(false);
             }
             let converged = if lag_moved {
-                norm < newton::NEWTON_TOLERANCE
+                norm < self.params.newton_tolerance
             } else {
-                newton::converged(it, norm, prev_norm)
+                newton::converged(it, norm, prev_norm, self.params.newton_tolerance)
             };
             if converged {
                 Self::move_stage(stage, &self.dir, 1.0, constrained);

@@ -7,11 +7,12 @@
 //!   on (the FMU's inputs are not known in advance): the model drops to 3-D for good at the
 //!   first proximal rotation or out-of-plane tip load.
 //! * `quasi_static`: passed on; `auto` is decided by the engine from the model's lowest natural
-//!   frequency.
+//!   frequency, except with `contact.friction: "coulomb"`, whose regularisation needs inertia:
+//!   there `auto` = off.
 
 use super::error::SceneError;
 use super::schema::{FidelitySpec, Switch};
-use super::validated::{FidelityParams, PlaneOfMotion, ValidatedScene};
+use super::validated::{FidelityParams, Friction, PlaneOfMotion, ValidatedScene};
 use nalgebra::Vector3;
 
 /// Tolerance of the planarity tests: |g·n| relative to |g|, alignment of the section axes.
@@ -37,7 +38,10 @@ pub(super) fn resolve(
         broad_phase: on(spec.broad_phase),
         jacobian_reuse: on(spec.jacobian_reuse),
         planar,
-        quasi_static: spec.quasi_static,
+        quasi_static: match (spec.quasi_static, scene.contact.friction) {
+            (Switch::Auto, Friction::Coulomb) => Switch::Off,
+            (s, _) => s,
+        },
     })
 }
 

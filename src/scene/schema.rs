@@ -169,14 +169,36 @@ pub struct TubeSpec {
 pub struct ContactSpec {
     /// Coulomb coefficient μ ≥ 0. Default 0.
     pub mu: f64,
-    /// Velocity coefficient c_v > 0 \[s/m\]. Default 1e3.
+    /// Velocity coefficient c_v > 0 \[s/m\] of the `regularised` law. Default 1e3. Not used by
+    /// `coulomb`.
     pub c_v: f64,
+    /// Which friction law. Default `regularised`.
+    pub friction: FrictionSpec,
 }
 
 impl Default for ContactSpec {
     fn default() -> Self {
-        ContactSpec { mu: 0.0, c_v: 1e3 }
+        ContactSpec {
+            mu: 0.0,
+            c_v: 1e3,
+            friction: FrictionSpec::Regularised,
+        }
     }
+}
+
+/// The friction law (see [`crate::scene::Friction`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FrictionSpec {
+    /// The thesis law, F_t = μF_n·tanh(c_v‖v_t‖) (Eq. 4.17), with the scene's c_v.
+    #[default]
+    Regularised,
+    /// Coulomb friction resolved to the integrator's velocity tolerance: the same law with
+    /// c_v = 3/`solver.atol_velocity` (see [`crate::scene::coulomb_c_v`]), so that a point slides
+    /// with μF_n (to 0.5 %) as soon as it slides faster than the tolerance and sticks below it;
+    /// exact Coulomb as the tolerance goes to 0. Needs the implicit method with the
+    /// `line_search` stage solver and a dynamic run.
+    Coulomb,
 }
 
 /// Distal load and attachments.

@@ -3,12 +3,13 @@
 
 use super::error::SceneError;
 use super::schema::{
-    ContactPointsSpec, ContactSpec, InitialStateSpec, InputsSpec, MethodSpec, PlatformSpec, Scene,
-    SolverSpec, StageSolverSpec, Switch, TipSpec, TubeSpec, WireSpec,
+    ContactPointsSpec, ContactSpec, FrictionSpec, InitialStateSpec, InputsSpec, MethodSpec,
+    PlatformSpec, Scene, SolverSpec, StageSolverSpec, Switch, TipSpec, TubeSpec, WireSpec,
 };
 use super::validated::{
-    ContactParams, ContactPoints, FidelityParams, InputSpec, Method, PlatformParams, SolverParams,
-    StageSolver, TipParams, TipSpring, TubeParams, ValidatedScene, WireParams,
+    coulomb_c_v, ContactParams, ContactPoints, FidelityParams, Friction, InputSpec, Method,
+    PlatformParams, SolverParams, StageSolver, TipParams, TipSpring, TubeParams, ValidatedScene,
+    WireParams, COULOMB_NEWTON_TOLERANCE_FACTOR, DEFAULT_NEWTON_TOLERANCE,
 };
 use crate::geometry::{Centerline, GeometryError, SegmentSpec};
 use crate::inputs::Profile;
@@ -84,7 +85,7 @@ impl Scene {
         let mut scene = ValidatedScene {
             wire,
             tube,
-            contact: validate_contact(&self.contact)?,
+            contact: validate_contact(&self.contact, self.solver.atol_velocity)?,
             tip: validate_tip(&self.tip)?,
             platform: validate_platform(&self.platform)?,
             gravity: vec3("gravity", &self.gravity)?,
@@ -98,6 +99,10 @@ impl Scene {
             inputs: validate_inputs(&self.inputs)?,
         };
         scene.fidelity = super::fidelity::resolve(&self.fidelity, &scene)?;
+        check_coulomb(&scene)?;
+        if scene.contact.friction == Friction::Coulomb {
+            scene.solver.newton_tolerance *= COULOMB_NEWTON_TOLERANCE_FACTOR;
+        }
         Ok(scene)
     }
 }
@@ -549,11 +554,54 @@ fn validate_tube(t: &TubeSpec, wire_radius: f64) -> Result<TubeParams> {
 // ---------------------------------------------------------------------------------------------
 // The rest.
 
-fn validate_contact(c: &ContactSpec) -> Result<ContactParams> {
-    Ok(ContactParams {
-        mu: non_negative("contact.mu", c.mu)?,
-        c_v: positive("contact.c_v", c.c_v)?,
+/// `atol_velocity`: the solver's velocity tolerance as given (the Coulomb law's c_v comes from
+/// it, [`super::validated::coulomb_c_v`]; the solver's own check, later in file order, rejects a
+/// tolerance that is not finite and > 0).
+fn validate_contact(c: &ContactSpec, atol_velocity: f64) -> Result<ContactParams> {
+    let mu = non_negative("contact.mu", c.mu)?;
+    let c_v = positive("contact.c_v", c.c_v)?;
+    Ok(match c.friction {
+        FrictionSpec::Regularised => ContactParams {
+            mu,
+            c_v,
+            friction: Friction::Regularised,
+        },
+        FrictionSpec::Coulomb => ContactParams {
+            mu,
+            c_v: coulomb_c_v(atol_velocity),
+            friction: Friction::Coulomb,
+        },
     })
+}
+
+/// `contact.friction: "coulomb"` makes the friction law as steep as the velocity tolerance
+/// allows (c_v = 3e5 s/m at the default 1e-5 m/s). Only the line-search stages, which minimise a
+/// convex potential with the friction lagged, take that in their stride: the explicit method
+/// would need steps below m/(μF_n·c_v), the trust region would cut every Newton step to
+/// |δv_t| ≲ 3/c_v, and the quasi-static stepper (the thesis law as it is, no inertia) collapses
+/// its step at the first reversal (measured on the long-entry capstan scene).
+fn check_coulomb(scene: &ValidatedScene) -> Result<()> {
+    if scene.contact.friction != Friction::Coulomb {
+        return Ok(());
+    }
+    let conflict = if scene.solver.method == Method::Explicit {
+        Some("solver.method \"explicit\"")
+    } else if scene.solver.stage_solver == StageSolver::TrustRegion {
+        Some("solver.stage_solver \"trust_region\"")
+    } else if scene.fidelity.quasi_static == Switch::On {
+        Some("fidelity.quasi_static \"on\"")
+    } else {
+        None
+    };
+    match conflict {
+        Some(what) => Err(SceneError::invalid(
+            "contact.friction",
+            format!(
+                "contact.friction \"coulomb\" cannot run with {what}: it needs solver.method \"implicit\" with solver.stage_solver \"line_search\" and a dynamic run (fidelity.quasi_static \"auto\" or \"off\"), the only stepper that solves a friction law as steep as c_v = 3/solver.atol_velocity"
+            ),
+        )),
+        None => Ok(()),
+    }
 }
 
 fn validate_tip(t: &TipSpec) -> Result<TipParams> {
@@ -667,6 +715,7 @@ fn validate_solver(s: &SolverSpec) -> Result<SolverParams> {
         },
         max_steps: s.max_steps,
         start_in_equilibrium: s.initial_state == InitialStateSpec::StaticEquilibrium,
+        newton_tolerance: DEFAULT_NEWTON_TOLERANCE,
     })
 }
 

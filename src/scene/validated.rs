@@ -81,8 +81,38 @@ pub struct TubeParams {
 pub struct ContactParams {
     /// Coulomb coefficient μ ≥ 0.
     pub mu: f64,
-    /// Velocity coefficient c_v > 0 [s/m].
+    /// Velocity coefficient c_v > 0 [s/m] of [`Friction::Regularised`].
     pub c_v: f64,
+    pub friction: Friction,
+}
+
+/// Which friction law the contact uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Friction {
+    /// The thesis law of Eq. 4.17 with the scene's c_v.
+    Regularised,
+    /// Coulomb friction to the velocity tolerance: Eq. 4.17 with c_v = [`coulomb_c_v`] of the
+    /// solver's velocity tolerance, already in [`ContactParams::c_v`]. Only with the implicit
+    /// method, its `line_search` stage solver and a dynamic run.
+    Coulomb,
+}
+
+/// tanh(3) = 0.99505: with c_v = this/v_tol, the regularised law gives μF_n to 0.5 % at every
+/// sliding speed above v_tol.
+pub const COULOMB_TANH_ARGUMENT: f64 = 3.0;
+
+/// The c_v [s/m] of `contact.friction: "coulomb"` for the velocity tolerance `atol_velocity`
+/// \[m/s\]: 3/`atol_velocity` ([`COULOMB_TANH_ARGUMENT`]).
+///
+/// Why the tolerance and not the step (SAP's choice, a stick velocity of σ·h times the
+/// acceleration full friction gives a point's mass): both were built and measured. With h the
+/// step, the law changes with every step the error control tries, and the control fights it
+/// (the default scene, 0.05 s dynamic: 45 483 steps and 49 799 rejections against 252 and 40 with
+/// the thesis law); with h fixed at the largest step, the thin wire's contact points are so light
+/// that the stick velocity is 0.03 m/s at 10 ms, no Coulomb law. A sliding speed the integrator
+/// resolves is the scale it can honour.
+pub fn coulomb_c_v(atol_velocity: f64) -> f64 {
+    COULOMB_TANH_ARGUMENT / atol_velocity
 }
 
 /// A linear spring at the tip pulling along the exit tangent of the tube.
@@ -149,7 +179,23 @@ pub struct SolverParams {
     pub start_in_equilibrium: bool,
     /// How the implicit method solves its stages.
     pub stage_solver: StageSolver,
+    /// Correction norm (in error-scale units, dimensionless) below which a stage's Newton
+    /// iteration has converged: [`DEFAULT_NEWTON_TOLERANCE`], times
+    /// [`COULOMB_NEWTON_TOLERANCE_FACTOR`] with `contact.friction: "coulomb"`.
+    pub newton_tolerance: f64,
 }
+
+/// The Newton tolerance of [`SolverParams::newton_tolerance`] (Hairer–Wanner's κ·tol).
+pub const DEFAULT_NEWTON_TOLERANCE: f64 = 0.05;
+
+/// With `contact.friction: "coulomb"` the stages converge to 1 % of
+/// [`DEFAULT_NEWTON_TOLERANCE`]: the steep law turns a velocity error δv into a friction error
+/// μF_n·c_v·δv, and a point that sticks (sliding at a fraction of the velocity tolerance) needs
+/// its velocity to a fraction of that. Measured on the block on an incline
+/// (tests/coulomb_friction.rs): at the default tolerance the friction holding it was 95 % off the
+/// load and the block wandered by 1e-4 m; at 10 % of it, 2 % off; at 1 %, exact, and in 105 steps
+/// instead of 688.
+pub const COULOMB_NEWTON_TOLERANCE_FACTOR: f64 = 0.01;
 
 /// How the implicit method (TR-BDF2) solves each stage's nonlinear equations.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

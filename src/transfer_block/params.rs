@@ -7,7 +7,7 @@
 //! doc of [`super`] for the equations they enter.
 
 use crate::geometry::{Centerline, SegmentSpec};
-use crate::scene::ValidatedScene;
+use crate::scene::{Friction, ValidatedScene};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -338,7 +338,12 @@ pub fn from_bend(
         // The twist winds up over the straight before the bend and half the arc
         // (L_eff ≈ 0.28 m on the thesis' tube, docs/VALIDATION.md).
         torsional_stiffness: w.gj / (torsion_length + 0.5 * l_arc).max(1e-6),
-        friction_regularisation: scene.contact.c_v,
+        // `contact.friction: "coulomb"`: the block's exact Coulomb return (the full model
+        // resolves the same law to its velocity tolerance).
+        friction_regularisation: match scene.contact.friction {
+            Friction::Regularised => scene.contact.c_v,
+            Friction::Coulomb => f64::INFINITY,
+        },
         bending_friction,
         static_ratio: c.static_ratio,
         anisotropy_torque,
