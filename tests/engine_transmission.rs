@@ -112,6 +112,52 @@ fn coulomb_friction_gives_the_capstan_where_the_regularised_law_falls_short() {
     assert!(dr.abs() < 0.005 && dp.abs() < 0.005);
 }
 
+/// Guards the stick half of `contact.friction: "coulomb"` on the full model: the default scene
+/// pushed in by 3 mm and held. The regularised law creeps (the spring keeps pulling the tip out
+/// through friction that only acts while sliding); Coulomb friction holds the wire where it
+/// stopped, to the integrator's tolerance.
+#[test]
+fn coulomb_friction_holds_a_pushed_wire_that_the_regularised_law_lets_creep() {
+    use instrument_in_tube::scene::FrictionSpec;
+    let mut sc = Scene::default_scene();
+    sc.inputs.translation = Profile::Insertion {
+        distance: 0.003,
+        speed: 0.05,
+        acceleration: 2.0,
+        start_time: 0.0,
+    };
+    sc.inputs.duration = 0.6;
+    let mut drift = Vec::new();
+    for (law, atol_v) in [
+        (FrictionSpec::Regularised, 1e-5),
+        (FrictionSpec::Coulomb, 1e-5),
+        (FrictionSpec::Coulomb, 1e-6),
+    ] {
+        sc.contact.friction = law;
+        sc.solver.atol_velocity = atol_v;
+        let out = run(&sc, 0.1);
+        let (a, b) = (&out[3], &out[6]);
+        let dx = b.x_out - a.x_out;
+        println!(
+            "{law:?}, atol_velocity {atol_v:e} m/s: x_out {:.4} mm at 0.3 s, {:.4} mm at 0.6 s (drift {:.3} um); F_in {:.4} N, {:.4} N",
+            1e3 * a.x_out,
+            1e3 * b.x_out,
+            1e6 * dx,
+            a.f_in,
+            b.f_in
+        );
+        drift.push(dx.abs());
+    }
+    assert!(drift[0] > 10e-6, "the regularised law creeps: {drift:?}");
+    // Stuck points slide slower than the velocity tolerance: over the 0.3 s, less than
+    // atol_velocity·0.3 s, and ten times less at a ten times tighter tolerance.
+    assert!(
+        drift[1] < 1e-5 * 0.3 && drift[1] < 0.1 * drift[0],
+        "{drift:?}"
+    );
+    assert!(drift[2] < 0.2 * drift[1], "{drift:?}");
+}
+
 /// The chapter-4 scene with the proximal end `entry` metres before the arc (thesis: 0.05 m).
 fn ch4_with_entry(entry: f64) -> Scene {
     use instrument_in_tube::geometry::SegmentSpec;
