@@ -9,6 +9,8 @@ The FMU is `$INSTRUMENT_IN_TUBE_FMU` if set, else `<target>/fmu/InstrumentInTube
 import math
 import os
 import subprocess
+import sys
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -208,3 +210,41 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if "long" in item.keywords:
             item.add_marker(skip)
+
+
+_SCENE_CHILD = textwrap.dedent(
+    """
+    import sys
+    from fmpy import simulate_fmu
+
+    messages = []
+
+    def logger(env, instance, status, category, message):
+        messages.append(message.decode(errors="replace") if message else "")
+
+    try:
+        simulate_fmu(sys.argv[1], stop_time=0.01, output_interval=1e-3,
+                     start_values={"scene_file": sys.argv[2]}, logger=logger, debug_logging=True)
+        print("NO-ERROR")
+    except Exception as e:
+        print("RAISED", type(e).__name__, e)
+    for m in messages:
+        print("LOG", m)
+    """
+)
+
+
+def scene_error_in_child(unzipdir, scene):
+    """Runs the FMU on `scene` (a scene file path) for 10 ms in a child Python process, so that a
+    crash fails the test instead of taking pytest down; asserts that the child survived and that
+    fmpy raised. Returns (stdout, the FMI log lines)."""
+    proc = subprocess.run(
+        [sys.executable, "-c", _SCENE_CHILD, unzipdir, scene],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    out = proc.stdout
+    assert proc.returncode == 0, f"the host process died ({proc.returncode}):\n{out}\n{proc.stderr}"
+    assert "RAISED" in out and "NO-ERROR" not in out, out
+    return out, [line for line in out.splitlines() if line.startswith("LOG")]

@@ -7,13 +7,10 @@ tests/coulomb_friction.rs."""
 
 import json
 import math
-import subprocess
-import sys
-import textwrap
 
 import numpy as np
 
-from conftest import ROOT, sine_input, steady_sliding
+from conftest import ROOT, scene_error_in_child, sine_input, steady_sliding
 
 AMPLITUDE, FREQUENCY, DURATION = 0.02, 1.0, 1.5
 
@@ -61,35 +58,7 @@ def test_coulomb_scene_gives_the_capstan_through_the_fmu(unzipdir, tmp_path):
     assert all(abs(d) < 0.005 for d in dev), dev
 
 
-CHILD = textwrap.dedent(
-    """
-    import sys
-    from fmpy import simulate_fmu
-
-    messages = []
-
-    def logger(env, instance, status, category, message):
-        messages.append(message.decode(errors="replace") if message else "")
-
-    try:
-        simulate_fmu(sys.argv[1], stop_time=0.01, output_interval=1e-3,
-                     start_values={"scene_file": sys.argv[2]}, logger=logger, debug_logging=True)
-        print("NO-ERROR")
-    except Exception as e:
-        print("RAISED", type(e).__name__, e)
-    for m in messages:
-        print("LOG", m)
-    """
-)
-
-
 def test_coulomb_with_the_explicit_method_is_an_error_naming_the_field(unzipdir, tmp_path):
     scene = _scene(tmp_path, "explicit", contact={"friction": "coulomb"}, solver={"method": "explicit"})
-    proc = subprocess.run(
-        [sys.executable, "-c", CHILD, unzipdir, scene], capture_output=True, text=True, timeout=120
-    )
-    out = proc.stdout
-    assert proc.returncode == 0, f"the host process died ({proc.returncode}):\n{out}\n{proc.stderr}"
-    assert "RAISED" in out and "NO-ERROR" not in out, out
-    logs = [line for line in out.splitlines() if line.startswith("LOG")]
+    out, logs = scene_error_in_child(unzipdir, scene)
     assert any("contact.friction" in line and "explicit" in line for line in logs), out
