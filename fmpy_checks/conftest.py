@@ -214,6 +214,7 @@ def pytest_collection_modifyitems(config, items):
 
 _SCENE_CHILD = textwrap.dedent(
     """
+    import json
     import sys
     from fmpy import simulate_fmu
 
@@ -224,7 +225,8 @@ _SCENE_CHILD = textwrap.dedent(
 
     try:
         simulate_fmu(sys.argv[1], stop_time=0.01, output_interval=1e-3,
-                     start_values={"scene_file": sys.argv[2]}, logger=logger, debug_logging=True)
+                     start_values={"scene_file": sys.argv[2], **json.loads(sys.argv[3])},
+                     logger=logger, debug_logging=True)
         print("NO-ERROR")
     except Exception as e:
         print("RAISED", type(e).__name__, e)
@@ -234,12 +236,14 @@ _SCENE_CHILD = textwrap.dedent(
 )
 
 
-def scene_error_in_child(unzipdir, scene):
-    """Runs the FMU on `scene` (a scene file path) for 10 ms in a child Python process, so that a
-    crash fails the test instead of taking pytest down; asserts that the child survived and that
-    fmpy raised. Returns (stdout, the FMI log lines)."""
+def scene_error_in_child(unzipdir, scene, start_values=None):
+    """Runs the FMU on `scene` (a scene file path) with `start_values` for 10 ms in a child Python
+    process, so that a crash fails the test instead of taking pytest down; asserts that the child
+    survived and that fmpy raised. Returns (stdout, the FMI log lines)."""
+    import json
+
     proc = subprocess.run(
-        [sys.executable, "-c", _SCENE_CHILD, unzipdir, scene],
+        [sys.executable, "-c", _SCENE_CHILD, unzipdir, scene, json.dumps(start_values or {})],
         capture_output=True,
         text=True,
         timeout=120,

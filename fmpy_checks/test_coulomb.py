@@ -36,7 +36,8 @@ def _capstan(res):
 
 def test_coulomb_scene_gives_the_capstan_through_the_fmu(unzipdir, tmp_path):
     """With c_v = 20 s/m the regularised law falls 4.3 % short of μθ on this scene
-    (tests/engine_transmission.rs); the Coulomb law must not."""
+    (tests/engine_transmission.rs); the Coulomb law, here selected by the FMU parameter
+    `friction`, must not."""
     from fmpy import simulate_fmu
 
     mu_theta = 0.2 * math.pi / 2.0
@@ -46,7 +47,8 @@ def test_coulomb_scene_gives_the_capstan_through_the_fmu(unzipdir, tmp_path):
         output_interval=1e-3,
         input=sine_input(AMPLITUDE, FREQUENCY, DURATION),
         start_values={
-            "scene_file": _scene(tmp_path, "coulomb", contact={"friction": "coulomb"}),
+            "scene_file": _scene(tmp_path, "regularised"),
+            "friction": 2,
             "input_interpolation": 2,
         },
     )
@@ -62,3 +64,11 @@ def test_coulomb_with_the_explicit_method_is_an_error_naming_the_field(unzipdir,
     scene = _scene(tmp_path, "explicit", contact={"friction": "coulomb"}, solver={"method": "explicit"})
     out, logs = scene_error_in_child(unzipdir, scene)
     assert any("contact.friction" in line and "explicit" in line for line in logs), out
+
+
+def test_the_friction_parameter_selects_coulomb_and_its_checks(unzipdir, tmp_path):
+    """The FMU parameter `friction` (Enumeration Friction, coulomb = 2) overrides the scene's law:
+    with `quasi_static` forced on it is refused at initialisation, naming both."""
+    scene = _scene(tmp_path, "regularised")
+    out, logs = scene_error_in_child(unzipdir, scene, {"friction": 2, "quasi_static": 2})
+    assert any("contact.friction" in line and "quasi_static" in line for line in logs), out

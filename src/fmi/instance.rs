@@ -20,7 +20,7 @@ use crate::engine::{Simulation, Snapshot, SnapshotData};
 use crate::geometry::SegmentSpec;
 use crate::inputs::Profile;
 use crate::outputs::{Outputs, COLUMNS};
-use crate::scene::{Scene, Switch, TipSpringSpec, ValidatedScene};
+use crate::scene::{FrictionSpec, Scene, Switch, TipSpringSpec, ValidatedScene};
 use crate::transfer_block::{self, ChainState, TransferBlock};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -731,6 +731,12 @@ fn apply_param(scene: &mut Scene, p: Param, v: f64) -> Result<(), &'static str> 
     match p {
         Mu => scene.contact.mu = v,
         CV => scene.contact.c_v = v,
+        Friction => {
+            scene.contact.friction = match v as i32 {
+                vars::FRICTION_COULOMB => FrictionSpec::Coulomb,
+                _ => FrictionSpec::Regularised,
+            }
+        }
         WallStiffness => scene.tube.as_mut().ok_or(NO_TUBE)?.wall_stiffness = v,
         WallDamping => scene.tube.as_mut().ok_or(NO_TUBE)?.wall_damping = v,
         TubeInnerRadius => scene.tube.as_mut().ok_or(NO_TUBE)?.inner_radius = v,
@@ -810,7 +816,7 @@ fn apply_param(scene: &mut Scene, p: Param, v: f64) -> Result<(), &'static str> 
 
 const STATE_MAGIC: &[u8; 4] = b"IITF";
 /// Version of the serialized FMU state layout (the `StateData` struct of this module).
-pub const STATE_VERSION: u32 = 5;
+pub const STATE_VERSION: u32 = 6;
 
 /// The framing of the serialized FMU state (`src/codec.rs`).
 const STATE_FRAME: Frame = Frame {

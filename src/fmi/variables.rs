@@ -93,8 +93,23 @@ pub const MODEL_FULL: i32 = 1;
 /// Value of the `transfer_block` item of [`MODEL`].
 pub const MODEL_TRANSFER_BLOCK: i32 = 2;
 
+/// The friction law, as the scene's `contact.friction` has it (docs/scene.md).
+pub static FRICTION: EnumType = EnumType {
+    name: "Friction",
+    description: "The friction law of the wall contact (Eq. 4.17)",
+    items: &[
+        ("regularised", "The thesis law mu F_n tanh(c_v v) with the parameter c_v"),
+        ("coulomb", "Coulomb friction to the velocity tolerance: the same law with c_v = 3/atol_velocity; dynamic runs only (docs/engine.md)"),
+    ],
+};
+
+/// Value of the `regularised` item of [`FRICTION`].
+pub const FRICTION_REGULARISED: i32 = 1;
+/// Value of the `coulomb` item of [`FRICTION`].
+pub const FRICTION_COULOMB: i32 = 2;
+
 /// Every Enumeration type, in `TypeDefinitions` order.
-pub const ENUM_TYPES: &[&EnumType] = &[&FIDELITY, &INPUT_INTERPOLATION, &MODEL];
+pub const ENUM_TYPES: &[&EnumType] = &[&FIDELITY, &INPUT_INTERPOLATION, &MODEL, &FRICTION];
 
 /// FMI causality.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -117,6 +132,8 @@ pub enum InputId {
 pub enum Param {
     Mu,
     CV,
+    /// `contact.friction` (Enumeration [`FRICTION`]).
+    Friction,
     WallStiffness,
     WallDamping,
     TubeInnerRadius,
@@ -296,6 +313,7 @@ pub const VR_INPUT_SMOOTHING: u32 = 135;
 pub const VR_INPUT_BANDWIDTH: u32 = 136;
 pub const VR_INPUT_SPEED: u32 = 137;
 pub const VR_MODEL: u32 = 138;
+pub const VR_FRICTION: u32 = 139;
 pub const VR_SCENE_FILE: u32 = 200;
 
 const fn enumeration(
@@ -359,6 +377,7 @@ pub const VARIABLES: &[Variable] = &[
     Variable { name: "scene_file", vr: VR_SCENE_FILE, var_type: VarType::String, causality: Causality::Parameter, role: Role::SceneFile, unit: "", start: 0.0, description: "Scene file (JSON); empty: the default scene in resources/, a relative path is looked up in resources/" },
     real("mu", VR_MU, Role::Param(Param::Mu), "1", 0.2, "Coefficient of friction (Eq. 4.17)"),
     real("c_v", VR_C_V, Role::Param(Param::CV), "s/m", 1.0e3, "Velocity coefficient of the friction law (Eq. 4.17)"),
+    enumeration("friction", VR_FRICTION, Param::Friction, &FRICTION, FRICTION_REGULARISED, "Friction law: regularised (Eq. 4.17 with c_v) or coulomb (the same law with c_v = 3/atol_velocity, so a point slides with mu F_n as soon as it slides faster than the velocity tolerance and sticks below it; dynamic runs only, c_v has no effect; docs/engine.md); unset, the scene file's contact.friction applies"),
     real("wall_stiffness", VR_WALL_STIFFNESS, Role::Param(Param::WallStiffness), "N/m2", 2.0e4, "Wall stiffness k per unit length (Eq. 4.16)"),
     real("wall_damping", VR_WALL_DAMPING, Role::Param(Param::WallDamping), "N.s/m2", 10.0, "Wall damping c_w per unit length (Eq. 4.16)"),
     real("tube_inner_radius", VR_TUBE_INNER_RADIUS, Role::Param(Param::TubeInnerRadius), "m", 2.0e-3, "Tube inner radius r_a"),
