@@ -800,6 +800,29 @@ fn targets(r: &Report) -> Vec<Target> {
             met: None,
         },
     });
+    if let Some(c) = &r.fmu_coarse {
+        let what = "FMU, default scene, dynamic, 10 ms communication steps";
+        let target = "≥ 100× real time at ≤ 1 % F_in error";
+        t.push(match c {
+            Ok(c) => Target {
+                what: what.into(),
+                target: target.into(),
+                measured: format!(
+                    "{}× real time (CPU), F_in error {} % against a run at rtol {:e} on the same input path",
+                    fmt_g(c.realtime_cpu),
+                    fmt_g(100.0 * c.f_in_error),
+                    fmu::REFERENCE_TOLERANCES.0
+                ),
+                met: Some(c.realtime_cpu >= 100.0 && c.f_in_error <= 0.01),
+            },
+            Err(e) => Target {
+                what: what.into(),
+                target: target.into(),
+                measured: format!("failed: {e}"),
+                met: Some(false),
+            },
+        });
+    }
     // CPU time per simulated second; for a run stopped by the budget, projected from the part
     // that ran (flagged).
     let per_s = |n: usize| {
@@ -930,6 +953,7 @@ fn main() {
         scenes: Vec::new(),
         free_wire: None,
         fmu: None,
+        fmu_coarse: None,
         scaling: Vec::new(),
         scaling_duration: 0.0,
         reductions: Vec::new(),
@@ -952,6 +976,13 @@ fn main() {
             r.as_ref().map(|t| t.median_us)
         );
         report.fmu = Some(r);
+        let r = fmu::coarse_steps(if opts.quick { 0.5 } else { 2.0 }, 1e-2);
+        eprintln!(
+            "[{:7.1} s] fmu 10 ms steps: {:?}",
+            t0.elapsed().as_secs_f64(),
+            r.as_ref().map(|c| (c.realtime_cpu, c.f_in_error))
+        );
+        report.fmu_coarse = Some(r);
     }
     if opts.selected("scaling") {
         let (rows, d) = run_scaling(&opts, &t0);

@@ -6,6 +6,9 @@
 //! `input_interpolation = extrapolate` (fmpy sets no input derivatives), 1 ms communication steps; each `fmi2DoStep` call is timed on its own, in wall time (`Instant`) and in
 //! the thread's CPU time (`CLOCK_THREAD_CPUTIME_ID`, which excludes waiting for the CPU on a shared
 //! machine); F_in is read back after it (not timed). Units: µs per call, s of simulated time.
+//!
+//! [`coarse_steps`]: the same scene in 10 ms communication steps with the input derivatives set,
+//! its speed and its F_in error against a run at a tight tolerance on the same input path.
 
 use super::runner::thread_cpu_seconds;
 use fmi_sys::fmi2::*;
@@ -45,8 +48,29 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[k]
 }
 
-/// Runs `duration` seconds of the default scene in steps of `h` through the FMI API.
-pub fn time_do_step(duration: f64, h: f64) -> Result<StepTiming, String> {
+/// How a run drives the FMU.
+#[derive(Debug, Clone, Copy)]
+struct Drive<'a> {
+    duration: f64,
+    h: f64,
+    /// A scene file (an absolute path); None: the default scene.
+    scene_file: Option<&'a str>,
+    /// Set the sine's first and second derivatives with every value
+    /// (`fmi2SetRealInputDerivatives`, input_interpolation `hold`), so that the input path is the
+    /// same piecewise quadratic whatever the FMU's tolerance; otherwise `extrapolate` the values.
+    derivatives: bool,
+}
+
+/// What a run gives back: per-call wall and CPU times [µs], F_in after each step [N].
+struct Record {
+    init_wall: f64,
+    wall_us: Vec<f64>,
+    cpu_us: Vec<f64>,
+    f_in: Vec<f64>,
+}
+
+/// Runs the default scene as `d` says, through the FMI API.
+fn drive(d: Drive<'_>) -> Result<Record, String> {
     let callbacks = Box::leak(Box::new(fmi2CallbackFunctions {
         logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
         allocateMemory: None,
@@ -64,6 +88,7 @@ pub fn time_do_step(duration: f64, h: f64) -> Result<StepTiming, String> {
             Err(format!("{what} returned status {s}"))
         }
     };
+    let omega = 2.0 * std::f64::consts::PI;
     let t_init = Instant::now();
     // SAFETY: the arguments are valid C strings and a callback table that lives for the process;
     // the component is used only between instantiate and free.
@@ -81,62 +106,155 @@ pub fn time_do_step(duration: f64, h: f64) -> Result<StepTiming, String> {
             return Err("fmi2Instantiate returned NULL".into());
         }
         ok(
-            fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, duration),
+            fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, d.duration),
             "fmi2SetupExperiment",
         )?;
-        // A sine sampled without derivatives: `extrapolate` makes it a smooth ramp (under the
-        // default `hold` it is a staircase the wire follows in stick-slip jumps).
-        let (vr, v) = (
-            vars::VR_INPUT_INTERPOLATION,
-            vars::INTERPOLATION_EXTRAPOLATE,
-        );
-        ok(fmi2SetInteger(c, &vr, 1, &v), "fmi2SetInteger")?;
+        if !d.derivatives {
+            // A sine sampled without derivatives: `extrapolate` makes it a smooth ramp (under the
+            // default `hold` it is a staircase the wire follows in stick-slip jumps).
+            let (vr, v) = (
+                vars::VR_INPUT_INTERPOLATION,
+                vars::INTERPOLATION_EXTRAPOLATE,
+            );
+            ok(fmi2SetInteger(c, &vr, 1, &v), "fmi2SetInteger")?;
+        }
+        if let Some(file) = d.scene_file {
+            let file = CString::new(file).map_err(|e| e.to_string())?;
+            let (vr, p) = (vars::VR_SCENE_FILE, file.as_ptr());
+            ok(fmi2SetString(c, &vr, 1, &p), "fmi2SetString(scene_file)")?;
+        }
         ok(
             fmi2EnterInitializationMode(c),
             "fmi2EnterInitializationMode",
         )?;
         ok(fmi2ExitInitializationMode(c), "fmi2ExitInitializationMode")?;
         let init_wall = t_init.elapsed().as_secs_f64();
-        let steps = (duration / h).round() as usize;
-        let mut times = Vec::with_capacity(steps);
-        let mut cpu = Vec::with_capacity(steps);
-        let mut f_in = 0.0;
+        let steps = (d.duration / d.h).round() as usize;
+        let mut rec = Record {
+            init_wall,
+            wall_us: Vec::with_capacity(steps),
+            cpu_us: Vec::with_capacity(steps),
+            f_in: Vec::with_capacity(steps),
+        };
         for k in 0..steps {
-            let t = k as f64 * h;
-            let x = 0.02 * (2.0 * std::f64::consts::PI * t).sin();
+            let t = k as f64 * d.h;
+            let x = 0.02 * (omega * t).sin();
             let vr = vars::VR_X_IN;
             ok(fmi2SetReal(c, &vr, 1, &x), "fmi2SetReal")?;
+            if d.derivatives {
+                let vrs = [vr, vr];
+                let order = [1, 2];
+                let der = [
+                    0.02 * omega * (omega * t).cos(),
+                    -0.02 * omega * omega * (omega * t).sin(),
+                ];
+                ok(
+                    fmi2SetRealInputDerivatives(c, vrs.as_ptr(), 2, order.as_ptr(), der.as_ptr()),
+                    "fmi2SetRealInputDerivatives",
+                )?;
+            }
             let c0 = thread_cpu_seconds();
             let t0 = Instant::now();
-            let s = fmi2DoStep(c, t, h, 1);
-            times.push(t0.elapsed().as_secs_f64() * 1e6);
-            cpu.push((thread_cpu_seconds() - c0) * 1e6);
+            let s = fmi2DoStep(c, t, d.h, 1);
+            rec.wall_us.push(t0.elapsed().as_secs_f64() * 1e6);
+            rec.cpu_us.push((thread_cpu_seconds() - c0) * 1e6);
             ok(s, &format!("fmi2DoStep at t = {t}"))?;
             let vr = vars::VR_F_IN;
+            let mut f_in = 0.0;
             ok(fmi2GetReal(c, &vr, 1, &mut f_in), "fmi2GetReal")?;
+            rec.f_in.push(f_in);
         }
         ok(fmi2Terminate(c), "fmi2Terminate")?;
         fmi2FreeInstance(c);
-        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-        let (mean_us, cpu_mean_us) = (mean(&times), mean(&cpu));
-        times.sort_by(f64::total_cmp);
-        cpu.sort_by(f64::total_cmp);
-        Ok(StepTiming {
-            steps,
-            h,
-            duration,
-            init_wall,
-            median_us: percentile(&times, 0.5),
-            p90_us: percentile(&times, 0.9),
-            p99_us: percentile(&times, 0.99),
-            max_us: *times.last().unwrap(),
-            mean_us,
-            cpu_median_us: percentile(&cpu, 0.5),
-            cpu_p90_us: percentile(&cpu, 0.9),
-            cpu_p99_us: percentile(&cpu, 0.99),
-            cpu_max_us: *cpu.last().unwrap(),
-            cpu_mean_us,
-            f_in_end: f_in,
-        })
+        Ok(rec)
     }
+}
+
+/// Runs `duration` seconds of the default scene in steps of `h` through the FMI API.
+pub fn time_do_step(duration: f64, h: f64) -> Result<StepTiming, String> {
+    let rec = drive(Drive {
+        duration,
+        h,
+        scene_file: None,
+        derivatives: false,
+    })?;
+    let (mut times, mut cpu) = (rec.wall_us, rec.cpu_us);
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (mean_us, cpu_mean_us) = (mean(&times), mean(&cpu));
+    times.sort_by(f64::total_cmp);
+    cpu.sort_by(f64::total_cmp);
+    Ok(StepTiming {
+        steps: times.len(),
+        h,
+        duration,
+        init_wall: rec.init_wall,
+        median_us: percentile(&times, 0.5),
+        p90_us: percentile(&times, 0.9),
+        p99_us: percentile(&times, 0.99),
+        max_us: *times.last().unwrap(),
+        mean_us,
+        cpu_median_us: percentile(&cpu, 0.5),
+        cpu_p90_us: percentile(&cpu, 0.9),
+        cpu_p99_us: percentile(&cpu, 0.99),
+        cpu_max_us: *cpu.last().unwrap(),
+        cpu_mean_us,
+        f_in_end: rec.f_in.last().copied().unwrap_or(0.0),
+    })
+}
+
+/// The tolerances (rtol, atol_position [m], atol_velocity [m/s]) of the converged run
+/// [`coarse_steps`] compares against (the default scene's are 1e-4, 1e-7, 1e-5).
+pub const REFERENCE_TOLERANCES: (f64, f64, f64) = (1e-8, 1e-10, 1e-8);
+
+/// The default scene with coarse communication steps: speed and F_in error.
+#[derive(Debug, Clone)]
+pub struct CoarseSteps {
+    pub h: f64,
+    pub duration: f64,
+    /// CPU time of all `fmi2DoStep` calls [s].
+    pub cpu: f64,
+    /// Simulated time over that CPU time.
+    pub realtime_cpu: f64,
+    /// RMS of F_in − F_in(reference) over RMS of F_in(reference), at every communication point.
+    pub f_in_error: f64,
+    /// CPU time of the reference run's `fmi2DoStep` calls [s].
+    pub reference_cpu: f64,
+}
+
+/// `duration` seconds of the default scene in communication steps of `h`, dynamic (as
+/// `quasi_static = auto` runs without a declared input bandwidth), the sine's derivatives set
+/// with every value; its F_in against the same run at [`REFERENCE_TOLERANCES`] (the default
+/// scene with those tolerances, from a scene file in the temporary directory), which sees the
+/// same piecewise-quadratic input path, so that the difference is the integration error alone.
+pub fn coarse_steps(duration: f64, h: f64) -> Result<CoarseSteps, String> {
+    let mut scene = instrument_in_tube::scene::Scene::default_scene();
+    let (rtol, atol_x, atol_v) = REFERENCE_TOLERANCES;
+    scene.solver.rtol = rtol;
+    scene.solver.atol_position = atol_x;
+    scene.solver.atol_velocity = atol_v;
+    let path = std::env::temp_dir().join("work_precision_fmu_reference_scene.json");
+    let json = serde_json::to_string(&scene).map_err(|e| e.to_string())?;
+    std::fs::write(&path, json).map_err(|e| format!("{}: {e}", path.display()))?;
+    let path = path.to_string_lossy().into_owned();
+    let run = |scene_file| {
+        drive(Drive {
+            duration,
+            h,
+            scene_file,
+            derivatives: true,
+        })
+    };
+    let (a, r) = (run(None)?, run(Some(&path))?);
+    let sq = |v: &mut dyn Iterator<Item = f64>| v.map(|x| x * x).sum::<f64>();
+    let num = sq(&mut a.f_in.iter().zip(&r.f_in).map(|(x, y)| x - y));
+    let den = sq(&mut r.f_in.iter().copied());
+    let cpu = a.cpu_us.iter().sum::<f64>() * 1e-6;
+    Ok(CoarseSteps {
+        h,
+        duration,
+        cpu,
+        realtime_cpu: duration / cpu,
+        f_in_error: (num / den).sqrt(),
+        reference_cpu: r.cpu_us.iter().sum::<f64>() * 1e-6,
+    })
 }

@@ -162,6 +162,7 @@ pub struct Report {
     pub scenes: Vec<SceneResult>,
     pub free_wire: Option<FreeWireResult>,
     pub fmu: Option<Result<super::fmu::StepTiming, String>>,
+    pub fmu_coarse: Option<Result<super::fmu::CoarseSteps, String>>,
     pub scaling: Vec<ScalingRow>,
     pub scaling_duration: f64,
     pub reductions: Vec<super::reductions::ReductionRow>,
@@ -432,6 +433,30 @@ fn fmu_markdown(out: &mut String, r: &Result<super::fmu::StepTiming, String>) {
     }
 }
 
+fn fmu_coarse_markdown(out: &mut String, r: &Result<super::fmu::CoarseSteps, String>) {
+    let _ = writeln!(out, "### FMU: 10 ms communication steps\n");
+    match r {
+        Ok(c) => {
+            let _ = writeln!(
+                out,
+                "Default scene, dynamic (`quasi_static = auto` without a declared input bandwidth), x_in = 20 mm·sin(2π·1 Hz·t) with its first and second derivatives set at every communication point (`fmi2SetRealInputDerivatives`), {} s in steps of {} ms: {} s CPU in `fmi2DoStep`, **{}× real time**; F_in error (relative RMS over the communication points) against the same input path at rtol {:e}, atol {:e} m and {:e} m/s ({} s CPU): **{} %**.\n",
+                c.duration,
+                c.h * 1e3,
+                fmt_g(c.cpu),
+                fmt_g(c.realtime_cpu),
+                super::fmu::REFERENCE_TOLERANCES.0,
+                super::fmu::REFERENCE_TOLERANCES.1,
+                super::fmu::REFERENCE_TOLERANCES.2,
+                fmt_g(c.reference_cpu),
+                fmt_g(100.0 * c.f_in_error)
+            );
+        }
+        Err(e) => {
+            let _ = writeln!(out, "failed: {e}\n");
+        }
+    }
+}
+
 fn scaling_markdown(out: &mut String, rows: &[ScalingRow], duration: f64) {
     let _ = writeln!(
         out,
@@ -535,6 +560,9 @@ pub fn markdown(r: &Report) -> String {
     }
     if let Some(f) = &r.fmu {
         fmu_markdown(&mut out, f);
+    }
+    if let Some(f) = &r.fmu_coarse {
+        fmu_coarse_markdown(&mut out, f);
     }
     if !r.scaling.is_empty() {
         scaling_markdown(&mut out, &r.scaling, r.scaling_duration);
