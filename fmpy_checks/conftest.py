@@ -212,7 +212,7 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(skip)
 
 
-_SCENE_CHILD = textwrap.dedent(
+_CHILD = textwrap.dedent(
     """
     import json
     import sys
@@ -225,8 +225,7 @@ _SCENE_CHILD = textwrap.dedent(
 
     try:
         simulate_fmu(sys.argv[1], stop_time=0.01, output_interval=1e-3,
-                     start_values={"scene_file": sys.argv[2], **json.loads(sys.argv[3])},
-                     logger=logger, debug_logging=True)
+                     start_values=json.loads(sys.argv[2]), logger=logger, debug_logging=True)
         print("NO-ERROR")
     except Exception as e:
         print("RAISED", type(e).__name__, e)
@@ -236,14 +235,14 @@ _SCENE_CHILD = textwrap.dedent(
 )
 
 
-def scene_error_in_child(unzipdir, scene, start_values=None):
-    """Runs the FMU on `scene` (a scene file path) with `start_values` for 10 ms in a child Python
-    process, so that a crash fails the test instead of taking pytest down; asserts that the child
-    survived and that fmpy raised. Returns (stdout, the FMI log lines)."""
+def error_in_child(unzipdir, start_values):
+    """Runs the FMU with `start_values` (the scene file among them, if any) for 10 ms in a child
+    Python process, so that a crash fails the test instead of taking pytest down; asserts that the
+    child survived and that fmpy raised. Returns (stdout, the FMI log lines)."""
     import json
 
     proc = subprocess.run(
-        [sys.executable, "-c", _SCENE_CHILD, unzipdir, scene, json.dumps(start_values or {})],
+        [sys.executable, "-c", _CHILD, unzipdir, json.dumps(start_values)],
         capture_output=True,
         text=True,
         timeout=120,

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from conftest import ROOT, scene_error_in_child, sine_input, steady_sliding
+from conftest import ROOT, error_in_child, sine_input, steady_sliding
 
 AMPLITUDE, FREQUENCY, DURATION = 0.02, 1.0, 1.5
 
@@ -62,7 +62,7 @@ def test_coulomb_scene_gives_the_capstan_through_the_fmu(unzipdir, tmp_path):
 
 def test_coulomb_with_the_explicit_method_is_an_error_naming_the_field(unzipdir, tmp_path):
     scene = _scene(tmp_path, "explicit", contact={"friction": "coulomb"}, solver={"method": "explicit"})
-    out, logs = scene_error_in_child(unzipdir, scene)
+    out, logs = error_in_child(unzipdir, {"scene_file": scene})
     assert any("contact.friction" in line and "explicit" in line for line in logs), out
 
 
@@ -70,5 +70,5 @@ def test_the_friction_parameter_selects_coulomb_and_its_checks(unzipdir, tmp_pat
     """The FMU parameter `friction` (Enumeration Friction, coulomb = 2) overrides the scene's law:
     with `quasi_static` forced on it is refused at initialisation, naming both."""
     scene = _scene(tmp_path, "regularised")
-    out, logs = scene_error_in_child(unzipdir, scene, {"friction": 2, "quasi_static": 2})
+    out, logs = error_in_child(unzipdir, {"scene_file": scene, "friction": 2, "quasi_static": 2})
     assert any("contact.friction" in line and "quasi_static" in line for line in logs), out

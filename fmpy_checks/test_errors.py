@@ -4,7 +4,7 @@ crash fails the test instead of taking pytest down."""
 
 import pytest
 
-from conftest import scene_error_in_child
+from conftest import error_in_child
 
 
 @pytest.mark.parametrize("case", ["missing", "malformed", "invalid"])
@@ -19,5 +19,5 @@ def test_bad_scene_file_is_an_error_not_a_crash(unzipdir, tmp_path, case):
         p = tmp_path / "invalid.json"
         p.write_text('{"wire": {"diameter": -0.5e-3, "length": 1.0, "E": 2e11, "G": 7.9e10, "density": 7800}}')
         scene, needle = str(p), "wire.diameter"
-    out, logs = scene_error_in_child(unzipdir, scene)
+    out, logs = error_in_child(unzipdir, {"scene_file": scene})
     assert any(needle in line for line in logs), out

@@ -5,14 +5,12 @@ fresh instance (bit for bit), and bad parameters as error statuses with the reas
 surviving."""
 
 import math
-import subprocess
 import sys
-import textwrap
 
 import numpy as np
 import pytest
 
-from conftest import steady_sliding
+from conftest import error_in_child, steady_sliding
 
 BLOCK = 2  # the `transfer_block` item of the Enumeration Model
 
@@ -89,31 +87,6 @@ def test_rollback_and_a_serialized_state_continue_bit_for_bit(unzipdir, model_de
         f.freeInstance()
 
 
-CHILD = textwrap.dedent(
-    """
-    import sys
-    from fmpy import simulate_fmu
-
-    messages = []
-
-    def logger(env, instance, status, category, message):
-        messages.append(message.decode(errors="replace") if message else "")
-
-    start = {"model": 2}
-    key, value = sys.argv[2], sys.argv[3]
-    start[key] = value if key == "scene_file" else float(value)
-    try:
-        simulate_fmu(sys.argv[1], stop_time=0.01, output_interval=1e-3, start_values=start,
-                     logger=logger, debug_logging=True)
-        print("NO-ERROR")
-    except Exception as e:
-        print("RAISED", type(e).__name__, e)
-    for m in messages:
-        print("LOG", m)
-    """
-)
-
-
 @pytest.mark.parametrize(
     "key, value, needle",
     [
@@ -123,12 +96,9 @@ CHILD = textwrap.dedent(
     ],
 )
 def test_bad_parameters_are_errors_with_the_reason(unzipdir, key, value, needle):
-    proc = subprocess.run([sys.executable, "-c", CHILD, unzipdir, key, value], capture_output=True, text=True,
-                          timeout=120)
-    out = proc.stdout
-    assert proc.returncode == 0, f"the host process died ({proc.returncode}):\n{out}\n{proc.stderr}"
-    assert "RAISED" in out and "NO-ERROR" not in out, out
-    assert any(needle in line for line in out.splitlines() if line.startswith("LOG")), out
+    start = {"model": 2, key: value if key == "scene_file" else float(value)}
+    out, logs = error_in_child(unzipdir, start)
+    assert any(needle in line for line in logs), out
 
 
 def test_identification_studies_pass_the_model_as_an_enumeration(fmu_path, monkeypatch):
