@@ -7,8 +7,8 @@
 //!   on (the FMU's inputs are not known in advance): the model drops to 3-D for good at the
 //!   first proximal rotation or out-of-plane tip load.
 //! * `quasi_static`: passed on; `auto` is decided by the engine from the model's lowest natural
-//!   frequency, except with `contact.friction: "coulomb"`, whose regularisation needs inertia:
-//!   there `auto` = off.
+//!   frequency, except with `contact.friction: "coulomb"`, whose steep law the quasi-static
+//!   stepper cannot solve: there `auto` = off (see `resolve_coulomb` in `validate.rs`).
 
 use super::error::SceneError;
 use super::schema::{FidelitySpec, Switch};

@@ -85,7 +85,7 @@ impl Scene {
         let mut scene = ValidatedScene {
             wire,
             tube,
-            contact: validate_contact(&self.contact, self.solver.atol_velocity)?,
+            contact: validate_contact(&self.contact)?,
             tip: validate_tip(&self.tip)?,
             platform: validate_platform(&self.platform)?,
             gravity: vec3("gravity", &self.gravity)?,
@@ -99,10 +99,7 @@ impl Scene {
             inputs: validate_inputs(&self.inputs)?,
         };
         scene.fidelity = super::fidelity::resolve(&self.fidelity, &scene)?;
-        check_coulomb(&scene)?;
-        if scene.contact.friction == Friction::Coulomb {
-            scene.solver.newton_tolerance *= COULOMB_NEWTON_TOLERANCE_FACTOR;
-        }
+        resolve_coulomb(&mut scene)?;
         Ok(scene)
     }
 }
@@ -554,22 +551,14 @@ fn validate_tube(t: &TubeSpec, wire_radius: f64) -> Result<TubeParams> {
 // ---------------------------------------------------------------------------------------------
 // The rest.
 
-/// `atol_velocity`: the solver's velocity tolerance as given (the Coulomb law's c_v comes from
-/// it, [`super::validated::coulomb_c_v`]; the solver's own check, later in file order, rejects a
-/// tolerance that is not finite and > 0).
-fn validate_contact(c: &ContactSpec, atol_velocity: f64) -> Result<ContactParams> {
-    let mu = non_negative("contact.mu", c.mu)?;
-    let c_v = positive("contact.c_v", c.c_v)?;
-    Ok(match c.friction {
-        FrictionSpec::Regularised => ContactParams {
-            mu,
-            c_v,
-            friction: Friction::Regularised,
-        },
-        FrictionSpec::Coulomb => ContactParams {
-            mu,
-            c_v: coulomb_c_v(atol_velocity),
-            friction: Friction::Coulomb,
+/// The scene's law with its own c_v; [`resolve_coulomb`] sets the Coulomb law's.
+fn validate_contact(c: &ContactSpec) -> Result<ContactParams> {
+    Ok(ContactParams {
+        mu: non_negative("contact.mu", c.mu)?,
+        c_v: positive("contact.c_v", c.c_v)?,
+        friction: match c.friction {
+            FrictionSpec::Regularised => Friction::Regularised,
+            FrictionSpec::Coulomb => Friction::Coulomb,
         },
     })
 }
@@ -580,7 +569,11 @@ fn validate_contact(c: &ContactSpec, atol_velocity: f64) -> Result<ContactParams
 /// would need steps below m/(μF_n·c_v), the trust region would cut every Newton step to
 /// |δv_t| ≲ 3/c_v, and the quasi-static stepper (the thesis law as it is, no inertia) collapses
 /// its step at the first reversal (measured on the long-entry capstan scene).
-fn check_coulomb(scene: &ValidatedScene) -> Result<()> {
+///
+/// Everything the Coulomb law sets, in one place: that check, c_v = [`coulomb_c_v`] of the
+/// validated velocity tolerance, and the tighter Newton tolerance
+/// ([`COULOMB_NEWTON_TOLERANCE_FACTOR`]).
+fn resolve_coulomb(scene: &mut ValidatedScene) -> Result<()> {
     if scene.contact.friction != Friction::Coulomb {
         return Ok(());
     }
@@ -600,7 +593,11 @@ fn check_coulomb(scene: &ValidatedScene) -> Result<()> {
                 "contact.friction \"coulomb\" cannot run with {what}: it needs solver.method \"implicit\" with solver.stage_solver \"line_search\" and a dynamic run (fidelity.quasi_static \"auto\" or \"off\"), the only stepper that solves a friction law as steep as c_v = 3/solver.atol_velocity"
             ),
         )),
-        None => Ok(()),
+        None => {
+            scene.contact.c_v = coulomb_c_v(scene.solver.atol_velocity);
+            scene.solver.newton_tolerance *= COULOMB_NEWTON_TOLERANCE_FACTOR;
+            Ok(())
+        }
     }
 }
 

@@ -81,7 +81,8 @@ pub struct TubeParams {
 pub struct ContactParams {
     /// Coulomb coefficient μ ≥ 0.
     pub mu: f64,
-    /// Velocity coefficient c_v > 0 [s/m] of [`Friction::Regularised`].
+    /// Velocity coefficient c_v > 0 [s/m] the law uses: the scene's with
+    /// [`Friction::Regularised`], [`coulomb_c_v`] with [`Friction::Coulomb`].
     pub c_v: f64,
     pub friction: Friction,
 }
