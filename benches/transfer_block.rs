@@ -114,10 +114,11 @@ fn main() {
         );
     }
     // The block's solve alone (`Chain::advance`), without the instance around it.
-    let (cpu, _) = chain_alone(n);
+    let (cpu, wall) = chain_alone(n);
     println!(
-        "\nthe chain's solve alone (`Chain::advance`, the same input): median {:.2} µs CPU",
-        1e6 * percentile(&cpu, 0.5)
+        "\nthe chain's solve alone (`Chain::advance`, the same input): median {:.2} µs CPU, {:.2} µs wall",
+        1e6 * percentile(&cpu, 0.5),
+        1e6 * percentile(&wall, 0.5)
     );
     println!();
     println!(

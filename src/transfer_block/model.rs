@@ -202,10 +202,17 @@ const SNAP_SPACING: f64 = 0.2;
 /// without calling it (the same value).
 const TANH_IS_ONE: f64 = 19.1;
 
-/// tanh x, and 1 where it rounds to 1.
+/// Below this the creep return's tanh is the library's; from it on 1 − 2/(e^{2x} + 1), one
+/// `exp` instead of the library's `expm1` (several times the cost), with the subtraction losing
+/// at most a bit (2/(e^{2x} + 1) < 0.54 here).
+const TANH_BY_EXP: f64 = 0.5;
+
+/// tanh x (x ≥ 0 in every call), and 1 where it rounds to 1.
 fn tanh(x: f64) -> f64 {
     if x >= TANH_IS_ONE {
         1.0
+    } else if x >= TANH_BY_EXP {
+        1.0 - 2.0 / ((2.0 * x).exp() + 1.0)
     } else {
         x.tanh()
     }
@@ -316,8 +323,13 @@ fn creep_return(trial: [f64; 2], d: [f64; 2], a: [f64; 2]) -> ([f64; 2], [[f64; 
             // Sliding along one direction with tanh x = 1: the root is x = (|σ_trial| − 1)/a_k
             // and σ = σ_trial/|σ_trial| (|σ_k| = 1 exactly); the other component σ_j =
             // σ_trial,j/(1 + a_j·x), x not depending on it.
-            let mut jac = [[0.0; 2]; 2];
-            jac[1 - k][1 - k] = a[k] / (a[k] + a[1 - k] * (nt - 1.0));
+            // (Built whole, not by an indexed store: the caller reads it as vectors.)
+            let other = a[k] / (a[k] + a[1 - k] * (nt - 1.0));
+            let jac = if k == 0 {
+                [[0.0, 0.0], [0.0, other]]
+            } else {
+                [[other, 0.0], [0.0, 0.0]]
+            };
             return ([trial[0] / nt, trial[1] / nt], jac);
         }
     }
@@ -806,7 +818,6 @@ impl Chain {
             return Ok(());
         }
         if depth < MAX_HALVINGS {
-            eprintln!("HALVING depth {depth} x_in {x_in} th_in {th_in} dt {dt}");
             let (xm, tm) = (0.5 * (st.x_in + x_in), 0.5 * (st.theta_in + th_in));
             self.advance_inner(st, xm, tm, 0.5 * dt, depth + 1, ws)?;
             return self.advance_inner(st, x_in, th_in, 0.5 * dt, depth + 1, ws);
@@ -1139,6 +1150,26 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_creep_return_s_tanh_is_the_library_s_to_a_few_ulp() {
+        // Both branches and the switch between them, up to where tanh rounds to 1.
+        let mut worst = 0.0f64;
+        for i in 0..=20_000 {
+            let x = TANH_IS_ONE * i as f64 / 20_000.0;
+            let (ours, lib) = (tanh(x), x.tanh());
+            if lib > 0.0 {
+                worst = worst.max((ours - lib).abs() / lib);
+            } else {
+                assert_eq!(ours, 0.0);
+            }
+        }
+        assert!(
+            worst < 4.0 * f64::EPSILON,
+            "largest relative difference {worst:e}"
+        );
+        assert_eq!(tanh(TANH_BY_EXP), 1.0 - 2.0 / (1.0f64.exp() + 1.0));
     }
 
     #[test]
