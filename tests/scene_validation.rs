@@ -979,6 +979,21 @@ fn coulomb_friction_takes_c_v_and_newton_tolerance_from_the_velocity_tolerance()
     assert_eq!(cou.contact.mu, 0.2);
 }
 
+/// Guards the Newton iteration cap: 8 by default, 16 under `contact.friction: "coulomb"` where the
+/// scene gives none, and the scene's own value under either law.
+#[test]
+fn coulomb_friction_raises_the_default_newton_iterations_only() {
+    let mut v = base_json();
+    set(&mut v, "/contact", json!({ "mu": 0.2 }));
+    assert_eq!(ok(&v).solver.max_newton_iterations, 8);
+    set(&mut v, "/contact/friction", json!("coulomb"));
+    assert_eq!(ok(&v).solver.max_newton_iterations, 16);
+    set(&mut v, "/solver/max_newton_iterations", json!(5));
+    assert_eq!(ok(&v).solver.max_newton_iterations, 5);
+    set(&mut v, "/contact/friction", json!("regularised"));
+    assert_eq!(ok(&v).solver.max_newton_iterations, 5);
+}
+
 #[test]
 fn coulomb_friction_needs_the_line_search_stages_and_a_dynamic_run() {
     for (pointer, value, what) in [

@@ -308,8 +308,13 @@ pub struct SolverSpec {
     pub min_step: f64,
     /// Largest step \[s\]. Default 1e-2.
     pub max_step: f64,
-    /// Newton iterations per stage ≥ 1. Default 8.
-    pub max_newton_iterations: usize,
+    /// Newton iterations per stage ≥ 1. Default (absent) [`DEFAULT_MAX_NEWTON_ITERATIONS`], or
+    /// [`COULOMB_MAX_NEWTON_ITERATIONS`] with `contact.friction: "coulomb"`.
+    ///
+    /// [`DEFAULT_MAX_NEWTON_ITERATIONS`]: crate::scene::DEFAULT_MAX_NEWTON_ITERATIONS
+    /// [`COULOMB_MAX_NEWTON_ITERATIONS`]: crate::scene::COULOMB_MAX_NEWTON_ITERATIONS
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_newton_iterations: Option<usize>,
     /// Step budget ≥ 1. Default 10 000 000.
     pub max_steps: usize,
     /// State at t = 0. Default `static_equilibrium`.
@@ -354,7 +359,7 @@ impl Default for SolverSpec {
             initial_step: 1e-5,
             min_step: 1e-12,
             max_step: 1e-2,
-            max_newton_iterations: 8,
+            max_newton_iterations: None,
             max_steps: 10_000_000,
             initial_state: InitialStateSpec::StaticEquilibrium,
             stage_solver: StageSolverSpec::LineSearch,

@@ -9,7 +9,8 @@ use super::schema::{
 use super::validated::{
     coulomb_c_v, ContactParams, ContactPoints, FidelityParams, Friction, InputSpec, Method,
     PlatformParams, SolverParams, StageSolver, TipParams, TipSpring, TubeParams, ValidatedScene,
-    WireParams, COULOMB_NEWTON_TOLERANCE_FACTOR, DEFAULT_NEWTON_TOLERANCE,
+    WireParams, COULOMB_MAX_NEWTON_ITERATIONS, COULOMB_NEWTON_TOLERANCE_FACTOR,
+    DEFAULT_MAX_NEWTON_ITERATIONS, DEFAULT_NEWTON_TOLERANCE,
 };
 use crate::geometry::{Centerline, GeometryError, SegmentSpec};
 use crate::inputs::Profile;
@@ -99,7 +100,7 @@ impl Scene {
             inputs: validate_inputs(&self.inputs)?,
         };
         scene.fidelity = super::fidelity::resolve(&self.fidelity, &scene)?;
-        resolve_coulomb(&mut scene)?;
+        resolve_coulomb(&mut scene, self.solver.max_newton_iterations.is_none())?;
         Ok(scene)
     }
 }
@@ -571,9 +572,10 @@ fn validate_contact(c: &ContactSpec) -> Result<ContactParams> {
 /// its step at the first reversal (measured on the long-entry capstan scene).
 ///
 /// Everything the Coulomb law sets, in one place: that check, c_v = [`coulomb_c_v`] of the
-/// validated velocity tolerance, and the tighter Newton tolerance
-/// ([`COULOMB_NEWTON_TOLERANCE_FACTOR`]).
-fn resolve_coulomb(scene: &mut ValidatedScene) -> Result<()> {
+/// validated velocity tolerance, the tighter Newton tolerance
+/// ([`COULOMB_NEWTON_TOLERANCE_FACTOR`]) and, where the scene gives no
+/// `solver.max_newton_iterations` (`default_iterations`), [`COULOMB_MAX_NEWTON_ITERATIONS`].
+fn resolve_coulomb(scene: &mut ValidatedScene, default_iterations: bool) -> Result<()> {
     if scene.contact.friction != Friction::Coulomb {
         return Ok(());
     }
@@ -596,6 +598,9 @@ fn resolve_coulomb(scene: &mut ValidatedScene) -> Result<()> {
         None => {
             scene.contact.c_v = coulomb_c_v(scene.solver.atol_velocity);
             scene.solver.newton_tolerance *= COULOMB_NEWTON_TOLERANCE_FACTOR;
+            if default_iterations {
+                scene.solver.max_newton_iterations = COULOMB_MAX_NEWTON_ITERATIONS;
+            }
             Ok(())
         }
     }
@@ -679,13 +684,13 @@ fn validate_solver(s: &SolverSpec) -> Result<SolverParams> {
             ),
         ));
     }
-    if s.max_newton_iterations < 1 {
+    let max_newton_iterations = s
+        .max_newton_iterations
+        .unwrap_or(DEFAULT_MAX_NEWTON_ITERATIONS);
+    if max_newton_iterations < 1 {
         return Err(SceneError::invalid(
             "solver.max_newton_iterations",
-            format!(
-                "solver.max_newton_iterations must be >= 1 (got {})",
-                s.max_newton_iterations
-            ),
+            format!("solver.max_newton_iterations must be >= 1 (got {max_newton_iterations})"),
         ));
     }
     if s.max_steps < 1 {
@@ -705,7 +710,7 @@ fn validate_solver(s: &SolverSpec) -> Result<SolverParams> {
         initial_step,
         min_step,
         max_step,
-        max_newton_iterations: s.max_newton_iterations,
+        max_newton_iterations,
         stage_solver: match s.stage_solver {
             StageSolverSpec::TrustRegion => StageSolver::TrustRegion,
             StageSolverSpec::LineSearch => StageSolver::LineSearch,
