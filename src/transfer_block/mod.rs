@@ -13,15 +13,20 @@
 //!   ln(F_in/F_out) = ∓μθ (pushing/retracting); F_b is the friction of the contact forces that
 //!   bend the wire into the arc, g the static ratio at rest;
 //! * **rotation reduces it** (Eqs. 5.11–5.14): σ follows the direction of the slip velocity
-//!   (v_a, v_c = r_o·ω), so in steady combined motion σ_a = v_a/√(v_a² + v_c²) = ζ, the axial share
+//!   (v_a, v_c = r_o·ω), so in steady combined motion σ_a = v_a/√(v_a² + v_c²), the axial share
 //!   of the slip velocity;
+//! * **the wall's tilt**: turning, the wire rolls up the wall by ψ, tan ψ = μ·σ_c, and the normal
+//!   force that with the circumferential friction balances the tension's pull T/R per length is
+//!   (T/R)·cos ψ = (T/R)/√(1 + μ²σ_c²); every friction force of an element (the capstan's, F_b's,
+//!   the torque's) is μ·N·σ with that N, so in steady combined motion ζ = σ_a·cos ψ, which falls
+//!   with μ as the full model's does (docs/transfer_block.md, *Held-out accuracy*);
 //! * **presliding and creep**: σ ← the elastic predictor σ + q for the slip increment q =
 //!   (Δx/δ_a, r_o·Δφ/δ_c), less the creep of the full model's regularised friction μ·N·tanh(c_v·v)
 //!   (Eq. 4.17: the element slides at v = atanh(|σ|)/c_v along σ, implicit Euler over the
 //!   sub-step): stick and hysteresis at reversals, the rolling wire's loop, |σ| = tanh(c_v·v) in
 //!   steady sliding;
-//! * **torque** μ·r_o·(T̄·θ + F_b/μ)·σ_c, T̄ the bend's mean tension (the normal force T/R per
-//!   length over the arc Rθ);
+//! * **torque** μ·r_o·(T̄·θ + F_b/μ)·cos ψ·σ_c \[N·m\], T̄ the bend's mean tension \[N\] (the
+//!   normal force T/R per length over the arc Rθ);
 //! * **compliance**: F_in = F_ref + K·(x_out − x_in) (the elastic depth of the wire in the wall,
 //!   K_a = R·k/θ per bend, in series), M_in = k_t·(θ_in − θ_out) (the twist of the straight before
 //!   the bend and half the arc, GJ/L_eff, in series: the torsional lag);

@@ -144,6 +144,8 @@ struct Element {
     bending_normal: f64,
     /// μ·r_o \[m\].
     mu_radius: f64,
+    /// μ², for the wall's tilt cos ψ = 1/√(1 + μ²·σ_c²) (see [`Element::pass`]).
+    mu_squared: f64,
     /// Its share of the axial compliance, ε·C \[m/N\].
     compliance: f64,
     /// r_o \[m\], the presliding lengths (δ_a, δ_c) \[m\], and c_v·δ_i \[s\] (the creep's a_i =
@@ -248,31 +250,51 @@ struct Running {
 impl Element {
     /// The element from the tip back (see [`Chain::transmit`]), with σ's derivatives `ds`
     /// (ds\[k\]\[j\] = ∂σ_k/∂(x, φ)_j) carried into the running sums.
+    ///
+    /// The wall's tilt: rolled up the wall by ψ, the wire takes the circumferential friction
+    /// μ·N·σ_c beside the normal force N, and the two together balance the tension's pull
+    /// T/R per length, so tan ψ = μ·σ_c and N = (T/R)·cos ψ = (T/R)/√(1 + μ²·σ_c²): every
+    /// friction force of the element (the capstan's, the bending friction's, the torque's) is
+    /// μ·N·σ with that N (μ the block's, with the wrap factor). In translation (σ_c = 0) cos ψ
+    /// is 1; sliding with v_c = v_a at μ = 0.3, 0.978 (docs/transfer_block.md, *Held-out
+    /// accuracy*).
     #[inline]
     #[allow(clippy::needless_range_loop)]
     fn pass(&self, s: [f64; 2], ds: [[f64; 2]; 2], run: &mut Running) {
-        let cap = if s[0] == 1.0 {
+        // cos ψ and its derivative in σ_c; σ_a·cos ψ, the axial friction's share.
+        let (tilt, dtilt) = if s[1] == 0.0 {
+            (1.0, 0.0)
+        } else {
+            let c = 1.0 / (1.0 + self.mu_squared * s[1] * s[1]).sqrt();
+            (c, -self.mu_squared * s[1] * c * c * c)
+        };
+        let sa = s[0] * tilt;
+        let cap = if sa == 1.0 {
             self.sliding[0]
-        } else if s[0] == -1.0 {
+        } else if sa == -1.0 {
             self.sliding[1]
         } else {
-            Capstan::of(-self.mu_wrap * s[0])
+            Capstan::of(-self.mu_wrap * sa)
         };
         let g = self.ratio;
         let f_b = self.bending_friction;
         let t = run.t;
-        let mean = g * t * cap.growth - 0.5 * f_b * s[0];
-        let t_prox = g * t * cap.exp - f_b * s[0];
-        let normal = mean.max(0.0) * self.wrap + self.bending_normal;
+        let mean = g * t * cap.growth - 0.5 * f_b * sa;
+        let t_prox = g * t * cap.exp - f_b * sa;
+        let normal = (mean.max(0.0) * self.wrap + self.bending_normal) * tilt;
         run.torque += self.mu_radius * normal * s[1];
         run.path += self.compliance * mean;
         for j in 0..2 {
-            // a = −μεθ·σ_a.
-            let da = -self.mu_wrap * ds[0][j];
-            let dmean =
-                g * (run.dt[j] * cap.growth + t * cap.growth_slope * da) - 0.5 * f_b * ds[0][j];
-            let dt_prox = g * (run.dt[j] * cap.exp + t * cap.exp * da) - f_b * ds[0][j];
-            let dnormal = if mean > 0.0 { dmean * self.wrap } else { 0.0 };
+            // a = −μεθ·σ_a·cos ψ.
+            let dsa = ds[0][j] * tilt + s[0] * dtilt * ds[1][j];
+            let da = -self.mu_wrap * dsa;
+            let dmean = g * (run.dt[j] * cap.growth + t * cap.growth_slope * da) - 0.5 * f_b * dsa;
+            let dt_prox = g * (run.dt[j] * cap.exp + t * cap.exp * da) - f_b * dsa;
+            let dnormal = if mean > 0.0 {
+                dmean * self.wrap * tilt
+            } else {
+                0.0
+            } + (mean.max(0.0) * self.wrap + self.bending_normal) * dtilt * ds[1][j];
             run.dtorque[j] += self.mu_radius * (dnormal * s[1] + normal * ds[1][j]);
             run.dpath[j] += self.compliance * dmean;
             run.dt[j] = dt_prox;
@@ -515,6 +537,7 @@ impl Chain {
                     bending_friction: f_b,
                     bending_normal: if b.mu > 0.0 { f_b / b.mu } else { 0.0 },
                     mu_radius: b.mu * b.wire_radius,
+                    mu_squared: b.mu * b.mu,
                     compliance: b.axial_compliance * share,
                     wire_radius: b.wire_radius,
                     presliding: d,
@@ -940,7 +963,8 @@ mod tests {
 
     #[test]
     fn rotation_reduces_the_axial_friction_by_zeta() {
-        // v_a = 5 mm/s with v_c = r_o·ω = 2·v_a: ζ = 1/√5 (Eq. 5.14).
+        // v_a = 5 mm/s with v_c = r_o·ω = 2·v_a: σ_a = 1/√5 (Eq. 5.14), and the wall's tilt
+        // cos ψ = 1/√(1 + μ²·σ_c²) on the normal force: ζ = σ_a·cos ψ.
         let chain = Chain::new(vec![bend()], spring()).unwrap();
         let omega = 2.0 * 5e-3 / 0.25e-3;
         let states = run(&chain, 1.0, |t| (5e-3 * t, omega * t));
@@ -949,13 +973,50 @@ mod tests {
         let zeta = -(f.f_in / f.f_out).ln() / (0.2 * std::f64::consts::FRAC_PI_2);
         // The elements slide between the input's speed and the tip's (the unloading spring lets
         // the tip lag the input): ζ lies between Eq. 5.14 at the two velocity ratios.
-        let eq_5_14 = |ratio: f64| 1.0 / (1.0 + ratio * ratio).sqrt();
+        let eq_5_14 = |ratio: f64| {
+            let n = 1.0f64.hypot(ratio);
+            (1.0 / n) / (1.0 + 0.04 * (ratio / n).powi(2)).sqrt()
+        };
         let tip = eq_5_14(0.25e-3 * st.omega_out / st.v_out);
         let input = eq_5_14(2.0);
         assert!((input - tip).abs() < 0.02, "tip {tip}, input {input}");
         assert!(
             zeta > tip.min(input) - 1e-4 && zeta < tip.max(input) + 1e-4,
             "zeta = {zeta}, Eq. 5.14: {tip} (tip), {input} (input)"
+        );
+    }
+
+    #[test]
+    fn the_wall_tilt_lowers_the_axial_friction_by_cos_psi() {
+        // Steady combined sliding at v_c = v_a (σ_a = σ_c = 1/√2): ln(F_in/F_out) over that of
+        // the same push without rotation is σ_a·cos ψ, cos ψ = 1/√(1 + μ²/2), so it falls with μ
+        // as the full model's ζ does (docs/transfer_block.md, *Held-out accuracy*).
+        let reduction = |mu: f64| {
+            let chain = Chain::new(vec![BlockParams { mu, ..bend() }], spring()).unwrap();
+            let omega = 5e-3 / 0.25e-3;
+            let ratio = |turn: f64| {
+                let states = run(&chain, 0.4, |t| (5e-3 * t, turn * omega * t));
+                let f = chain.forces(&states.last().unwrap().1);
+                (f.f_in / f.f_out).ln()
+            };
+            ratio(1.0) / ratio(0.0)
+        };
+        let cos_psi = |mu: f64| 1.0 / (1.0 + 0.5 * mu * mu).sqrt();
+        let (low, high) = (reduction(0.1), reduction(0.35));
+        // (the tip lags the input a little, as in the test above: σ_a a little below 1/√2)
+        for (mu, r) in [(0.1, low), (0.35, high)] {
+            let expected = std::f64::consts::FRAC_1_SQRT_2 * cos_psi(mu);
+            assert!(
+                (r - expected).abs() < 0.01,
+                "mu {mu}: {r} against {expected}"
+            );
+        }
+        // The lag cancels in the ratio of the two: without the tilt it would be 1.
+        let expected = cos_psi(0.35) / cos_psi(0.1);
+        assert!(
+            (high / low - expected).abs() < 0.003,
+            "{} against {expected}",
+            high / low
         );
     }
 
@@ -984,12 +1045,14 @@ mod tests {
 
     #[test]
     fn steady_rotation_needs_the_torque_mu_r_t_theta() {
+        // Sliding round (σ_c = 1), the wall's tilt takes the normal force to T/R·cos ψ with
+        // tan ψ = μ: M = μ·r_o·T·θ/√(1 + μ²).
         let chain = Chain::new(vec![bend()], spring()).unwrap();
         let states = run(&chain, 0.5, |t| (0.0, 40.0 * t));
         let (_, st) = states.last().unwrap();
         let f = chain.forces(st);
         let b = bend();
-        let expected = b.mu * b.wire_radius * 7.2 * b.wrap_angle;
+        let expected = b.mu * b.wire_radius * 7.2 * b.wrap_angle / (1.0 + b.mu * b.mu).sqrt();
         assert!(
             (f.m_in / expected - 1.0).abs() < 1e-3,
             "M_in {} vs {expected}",
