@@ -159,6 +159,10 @@ pub struct Bend {
     pub angle: f64,
     /// Straight length before the arc, back to the previous arc or the proximal end \[m\].
     pub entry: f64,
+    /// The bend the identification table is read at, (R \[m\], θ \[rad\]): the arc itself, or for
+    /// an arc of a curve the curve's part between inflections it belongs to (its length over its
+    /// turning angle, and that angle), the whole bend the table's single arcs stand for.
+    pub table_bend: (f64, f64),
 }
 
 /// The arcs of a tube, in order: its arcs, and each Bézier segment approximated by arcs
@@ -179,6 +183,7 @@ pub fn bends(scene: &ValidatedScene) -> Result<Vec<Bend>, String> {
                     radius,
                     angle,
                     entry: straight,
+                    table_bend: (radius, angle),
                 });
                 straight = 0.0;
             }
@@ -186,12 +191,17 @@ pub fn bends(scene: &ValidatedScene) -> Result<Vec<Bend>, String> {
                 for piece in curve_arcs(&tube.centerline, i) {
                     match piece {
                         CurvePiece::Straight(length) => straight += length,
-                        CurvePiece::Arc { length, angle } => {
+                        CurvePiece::Arc {
+                            length,
+                            angle,
+                            part,
+                        } => {
                             out.push(Bend {
                                 segment: i,
                                 radius: length / angle,
                                 angle,
                                 entry: straight,
+                                table_bend: (part.0 / part.1, part.1),
                             });
                             straight = 0.0;
                         }
@@ -217,8 +227,13 @@ const CURVE_SAMPLES: usize = 1024;
 pub enum CurvePiece {
     /// A part that does not turn (within 1e-9 rad), of this length \[m\].
     Straight(f64),
-    /// An arc of the piece's length \[m\] and turning angle \[rad\].
-    Arc { length: f64, angle: f64 },
+    /// An arc of the piece's length \[m\] and turning angle \[rad\], in the part between
+    /// inflections of `part` = (length \[m\], turning angle \[rad\]).
+    Arc {
+        length: f64,
+        angle: f64,
+        part: (f64, f64),
+    },
 }
 
 /// Segment `i` of `centerline` (a Bézier curve) as arcs, proximal to distal. The rule: the curve
@@ -276,6 +291,7 @@ pub fn curve_arcs(centerline: &Centerline, i: usize) -> Vec<CurvePiece> {
                 out.push(CurvePiece::Arc {
                     length: len + f * ds,
                     angle: share,
+                    part: (length, total),
                 });
                 closed += 1.0;
                 ds *= 1.0 - f;
@@ -289,6 +305,7 @@ pub fn curve_arcs(centerline: &Centerline, i: usize) -> Vec<CurvePiece> {
         out.push(CurvePiece::Arc {
             length: len,
             angle: turned,
+            part: (length, total),
         });
     }
     out
@@ -364,7 +381,10 @@ mod tests {
         assert_eq!(pieces.len(), 8);
         let (mut length, mut turn) = (0.0, 0.0);
         for p in &pieces {
-            let CurvePiece::Arc { length: l, angle } = *p else {
+            let CurvePiece::Arc {
+                length: l, angle, ..
+            } = *p
+            else {
                 panic!("{p:?}")
             };
             assert!((angle - FRAC_PI_8).abs() < 1e-3, "{angle}");
@@ -379,7 +399,7 @@ mod tests {
         let r: Vec<f64> = pieces
             .iter()
             .map(|p| match *p {
-                CurvePiece::Arc { length, angle } => length / angle,
+                CurvePiece::Arc { length, angle, .. } => length / angle,
                 CurvePiece::Straight(_) => unreachable!(),
             })
             .collect();

@@ -3,9 +3,13 @@
 //! clearance r_a − r_o \[m\], bending stiffness EI \[N·m²\], μ, tip preload \[N\]), shipped as
 //! `resources/transfer_block_table.json` and read at initialisation. A bend between the points
 //! takes the inverse-distance-weighted mean of the points' corrections in the coordinates
-//! ln R, θ, ln clearance, ln EI, μ/0.1, ln(1 + preload/1 N), except the rolling factor: the block's
-//! torque is the most sensitive to it, and it follows a least-squares plane in those coordinates
-//! better than the inverse-distance mean (docs/transfer_block.md, *Held-out accuracy*).
+//! ln R, θ, ln clearance, ln EI, μ/0.1, ln(1 + preload/1 N), except two that follow a
+//! least-squares plane in those coordinates better (docs/transfer_block.md, *Parameters and
+//! identification*): the rolling factor, the one the block's torque is the most sensitive to, and
+//! the wrap factor through its deficit angle Δ = (1 − wrap)·θ \[rad\], the part of the bend the
+//! wire does not press on (the clamp tilt at its ends): nearly the same angle at every point
+//! (0.04–0.06 rad), so the factor 1 − Δ/θ falls toward small θ, which a mean of neighbours of
+//! larger θ misses.
 
 use super::params::{bends, Corrections};
 use crate::scene::ValidatedScene;
@@ -140,14 +144,13 @@ impl Table {
             presliding: sum[1] / wsum,
             rolling: self.rolling_plane(&x).unwrap_or(sum[2] / wsum),
             static_ratio: sum[3] / wsum,
-            wrap: sum[4] / wsum,
+            wrap: self.wrap_plane(&x).unwrap_or(sum[4] / wsum),
         }
     }
 
-    /// The rolling factor at coordinates `x` on the least-squares plane through the entries
-    /// (r = c_0 + Σ c_i·x_i), clamped to the entries' range; None with fewer entries than twice
-    /// its 7 coefficients or a degenerate fit.
-    fn rolling_plane(&self, x: &[f64; 6]) -> Option<f64> {
+    /// The least-squares plane v = c_0 + Σ c_i·x_i through the entries' `value` at coordinates
+    /// `x` (unclamped); None with fewer entries than twice its 7 coefficients or a degenerate fit.
+    fn plane(&self, x: &[f64; 6], value: impl Fn(&Entry) -> f64) -> Option<f64> {
         let n = self.entries.len();
         if n < 14 {
             return None;
@@ -159,21 +162,46 @@ impl Table {
                 self.entries[i].point.coordinates()[j - 1]
             }
         });
-        let b =
-            nalgebra::DVector::from_iterator(n, self.entries.iter().map(|e| e.corrections.rolling));
+        let b = nalgebra::DVector::from_iterator(n, self.entries.iter().map(value));
         let c = a.svd(true, true).solve(&b, 1e-12).ok()?;
-        let r = c[0] + (0..6).map(|i| c[i + 1] * x[i]).sum::<f64>();
-        let (lo, hi) = self
-            .entries
-            .iter()
-            .map(|e| e.corrections.rolling)
-            .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
-                (lo.min(v), hi.max(v))
-            });
-        r.is_finite().then_some(r.clamp(lo, hi))
+        let v = c[0] + (0..6).map(|i| c[i + 1] * x[i]).sum::<f64>();
+        v.is_finite().then_some(v)
     }
 
-    /// The grid point of each bend of a scene (the tip preload passes through every bend).
+    /// The smallest and largest of the entries' `value`.
+    fn range(&self, value: impl Fn(&Entry) -> f64) -> (f64, f64) {
+        self.entries
+            .iter()
+            .map(value)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            })
+    }
+
+    /// The rolling factor at coordinates `x` on the least-squares plane through the entries,
+    /// clamped to the entries' range.
+    fn rolling_plane(&self, x: &[f64; 6]) -> Option<f64> {
+        let r = self.plane(x, |e| e.corrections.rolling)?;
+        let (lo, hi) = self.range(|e| e.corrections.rolling);
+        Some(r.clamp(lo, hi))
+    }
+
+    /// The wrap factor 1 − Δ/θ at coordinates `x`, the deficit angle Δ = (1 − wrap)·θ \[rad\] on
+    /// the least-squares plane through the entries' and clamped to their range; outside the
+    /// entries' θ the factor at the nearest of their θ.
+    fn wrap_plane(&self, x: &[f64; 6]) -> Option<f64> {
+        let deficit = |e: &Entry| (1.0 - e.corrections.wrap) * e.point.bend_angle;
+        let (th_lo, th_hi) = self.range(|e| e.point.bend_angle);
+        let mut xc = *x;
+        xc[1] = x[1].clamp(th_lo, th_hi);
+        let (lo, hi) = self.range(deficit);
+        let w = 1.0 - self.plane(&xc, deficit)?.clamp(lo, hi) / xc[1];
+        (w.is_finite() && w > 0.0).then_some(w)
+    }
+
+    /// The grid point of each bend of a scene (the tip preload passes through every bend; an arc
+    /// of a curve's approximation is read as the curve's part it belongs to,
+    /// [`super::params::Bend::table_bend`]).
     pub fn points_of(scene: &ValidatedScene) -> Vec<GridPoint> {
         let Ok(bends) = bends(scene) else {
             return Vec::new();
@@ -189,8 +217,8 @@ impl Table {
         bends
             .iter()
             .map(|b| GridPoint {
-                bend_radius: b.radius,
-                bend_angle: b.angle,
+                bend_radius: b.table_bend.0,
+                bend_angle: b.table_bend.1,
                 clearance,
                 ei: scene.wire.ei,
                 mu: scene.contact.mu,
@@ -233,6 +261,39 @@ mod tests {
         };
         let r = t.at(&p).rolling;
         assert!((r - plane(&p)).abs() < 1e-9, "{r} against {}", plane(&p));
+    }
+
+    #[test]
+    fn the_wrap_factor_follows_a_plane_of_its_deficit_angle() {
+        // Entries whose deficit angle (1 − wrap)·θ is a plane in the coordinates: the factor
+        // 1 − Δ/θ comes back between them, and at the smallest θ below their range.
+        let mut t = Table::built_in();
+        let deficit = |p: &GridPoint| 0.05 + 0.004 * (p.mu / 0.1 - 2.2) - 0.003 * p.bend_angle;
+        for e in &mut t.entries {
+            e.corrections.wrap = 1.0 - deficit(&e.point) / e.point.bend_angle;
+        }
+        let p = GridPoint {
+            bend_angle: 0.7,
+            mu: 0.3,
+            ..t.entries[0].point
+        };
+        let w = t.at(&p).wrap;
+        let expected = 1.0 - deficit(&p) / 0.7;
+        assert!((w - expected).abs() < 1e-9, "{w} against {expected}");
+        let th_lo = t
+            .entries
+            .iter()
+            .map(|e| e.point.bend_angle)
+            .fold(9.0, f64::min);
+        let below = GridPoint {
+            bend_angle: 0.3,
+            ..p
+        };
+        let at_lo = GridPoint {
+            bend_angle: th_lo,
+            ..p
+        };
+        assert!((t.at(&below).wrap - t.at(&at_lo).wrap).abs() < 1e-12);
     }
 
     #[test]
