@@ -5,6 +5,7 @@ and theta_out's largest difference (rotation), zeta (combined). Prints a Markdow
 (docs/transfer_block.md, *Held-out accuracy*).
 
     python scripts/compare_transfer_block.py out/transfer_block_heldout   # the prefix of the six dirs
+    python scripts/compare_transfer_block.py out/transfer_block_fit --inputs combined   # zeta on the fit set
 """
 
 import argparse
@@ -27,11 +28,13 @@ def rel_rms(a, b):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("prefix")
+    ap.add_argument("--inputs", nargs="+", choices=list(T_MIN), default=list(T_MIN),
+                    help="the inputs compared (the dirs PREFIX_<input>_{full,block})")
     a = ap.parse_args()
     print("| input | case | R [m] | θ [rad] | r_a [mm] | E [GPa] | μ | e₀ [mm] | F_in RMS | x_out RMS [mm] | x_out max [mm] | M_in RMS | θ_out max [rad] | ζ full | ζ block |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     worst = {}
-    for axis in ("translation", "rotation", "combined"):
+    for axis in a.inputs:
         full = cases(Path(f"{a.prefix}_{axis}_full"))
         block = cases(Path(f"{a.prefix}_{axis}_block"))
         for k in sorted(set(full) & set(block)):
@@ -52,7 +55,8 @@ def main():
                 row["ζ diff"] = abs(p["zeta"] - pb["zeta"])
             for n, v in row.items():
                 if n not in ("ζ full", "ζ block"):
-                    worst[(axis, n)] = max(worst.get((axis, n), 0.0), v)
+                    lo, hi = worst.get((axis, n), (math.inf, 0.0))
+                    worst[(axis, n)] = (min(lo, v), max(hi, v))
 
             def cell(n, pct=False):
                 if n not in row:
@@ -67,11 +71,14 @@ def main():
         if missing:
             print(f"\n(cases not in both: {sorted(missing)})\n")
     print()
-    print("| worst case | value |")
-    print("|---|---:|")
-    for (axis, n), v in worst.items():
+    print("| measure | worst case | range over the cases |")
+    print("|---|---:|---:|")
+    for (axis, n), (lo, hi) in worst.items():
         unit = " [mm]" if "x_out" in n else " [rad]" if "θ" in n else ""
-        print(f"| {axis}: {n} | {100 * v:.2f} % |" if "RMS" in n and "x_out" not in n else f"| {axis}: {n}{unit} | {v:.4f} |")
+        if "RMS" in n and "x_out" not in n:
+            print(f"| {axis}: {n} | {100 * hi:.2f} % | {100 * lo:.2f}–{100 * hi:.2f} % |")
+        else:
+            print(f"| {axis}: {n}{unit} | {hi:.4f} | {lo:.4f}–{hi:.4f} |")
 
 
 if __name__ == "__main__":

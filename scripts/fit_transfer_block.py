@@ -5,9 +5,11 @@ resources/transfer_block_table.json (docs/transfer_block.md).
     python scripts/fit_transfer_block.py out/transfer_block_fit_translation_full \
         out/transfer_block_fit_rotation_full [--out resources/transfer_block_table.json]
 
-The two study directories are the results of studies/transfer_block_fit_*_full.toml (the same
-Latin hypercube, cases paired by case_index). Per case:
-- wrap: the steady-sliding ln(F_in/F_out) over mu*theta, both directions averaged;
+The two study directories are the results of studies/transfer_block_fit_{translation,rotation}_full.toml
+(the same Latin hypercube, 48 points of seed 1, cases paired by case_index; a case the full model
+fails is left out). Per case:
+- wrap: the steady-sliding ln(F_in/F_out) over mu*theta, both directions averaged (the table
+  interpolates it through the deficit angle (1 - wrap)*theta, src/transfer_block/table.rs);
 - compliance: the least-squares slope of x_out - x_in over the mean tension of the bend,
   F_out*(e^a - 1)/a with a = ln(F_in/F_out), against theta/(R k);
 - rolling: the factor on delta_c = mu (r_a - r_o) that minimises the block's M_in RMS against the
@@ -157,7 +159,7 @@ def main():
         entries.append({"point": point, "corrections": corr})
         print(f"case {k}: " + ", ".join(f"{n} {v:.4g}" for n, v in corr.items()))
     table = {
-        "description": f"fitted by scripts/fit_transfer_block.py to {len(entries)} full-model runs of "
+        "description": f"fitted by scripts/fit_transfer_block.py to the full-model runs of {len(entries)} points of "
                        "studies/transfer_block_fit_{translation,rotation}_full.toml (quasi-static, "
                        "20 mm 1 Hz translation sine and pi/2 2 Hz rotation sine on the default scene "
                        "with the swept bend radius, wrap angle, clearance, E, mu and spring extension)",

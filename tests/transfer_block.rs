@@ -162,7 +162,7 @@ fn translation_matches_the_full_model_on_the_default_scene() {
         ex * 1e3,
         dx * 1e3
     );
-    // The targets: F_in ≤ 3 % RMS (measured 0.97 %), x_out within 0.1 mm (0.058 mm at
+    // The targets: F_in ≤ 3 % RMS (measured 0.95 %), x_out within 0.1 mm (0.059 mm at
     // most, at the reversals).
     assert!(e / s < 0.03, "F_in RMS {} %", 100.0 * e / s);
     assert!(ex < 1e-4, "x_out RMS {ex} m");
@@ -188,7 +188,7 @@ fn rotation_matches_the_full_model_on_the_default_scene() {
         100.0 * e / s,
         dth
     );
-    // The target M_in ≤ 5 %: measured 1.68 % (the elements creep with the regularised
+    // The target M_in ≤ 5 %: measured 1.97 % (the elements creep with the regularised
     // friction, docs/transfer_block.md).
     assert!(e / s < 0.03, "M_in RMS {} %", 100.0 * e / s);
     assert!(dth < 0.01, "theta_out {dth} rad");
@@ -308,7 +308,7 @@ fn a_chain_of_two_blocks_matches_the_full_model_on_a_two_bend_3d_tube() {
     // scenes/two_bend_3d.json: 90° toward +Y, then 90° toward +Z; the tension passes from block
     // to block (ln(F_in/F_out) = ±μ(θ_1 + θ_2) in sliding).
     let (rel, ex) = chain_against_the_full_model("two_bend_3d.json", 2);
-    // The target for chained blocks: F_in ≤ 5 % RMS (measured 3.49 %).
+    // The target for chained blocks: F_in ≤ 5 % RMS (measured 3.50 %).
     assert!(rel < 0.05, "F_in RMS {} %", 100.0 * rel);
     assert!(ex < 2e-4, "x_out RMS {ex} m");
 }
@@ -318,7 +318,7 @@ fn the_bezier_tube_of_chapter_2_as_a_chain_of_arcs_matches_the_full_model() {
     // scenes/ch2_bezier_tube_block.json: the S-curve of Eq. 2.10 (π/2 one way, π/2 back), cut at
     // its inflection and into pieces of π/8: eight arcs (params::curve_arcs).
     let (rel, ex) = chain_against_the_full_model("ch2_bezier_tube_block.json", 8);
-    // The target for chained blocks: F_in ≤ 5 % RMS (measured 3.96 %).
+    // The target for chained blocks: F_in ≤ 5 % RMS (measured 4.31 %; x_out 0.216 mm).
     assert!(rel < 0.05, "F_in RMS {} %", 100.0 * rel);
     assert!(ex < 3e-4, "x_out RMS {ex} m");
 }
