@@ -204,10 +204,11 @@ const SNAP_SPACING: f64 = 0.2;
 /// without calling it (the same value).
 const TANH_IS_ONE: f64 = 19.1;
 
-/// Below this the creep return's tanh is the library's; from it on 1 − 2/(e^{2x} + 1), one
-/// `exp` instead of the library's `expm1` (several times the cost), with the subtraction losing
-/// at most a bit (2/(e^{2x} + 1) < 0.54 here).
-const TANH_BY_EXP: f64 = 0.5;
+/// Below this the creep return's tanh is the [7/6] Padé approximant of the continued fraction
+/// x/(1 + x²/(3 + x²/(5 + …))) (its truncation error below 1e-17 here, no library call); from
+/// it on 1 − 2/(e^{2x} + 1), one `exp` (the library's tanh calls `expm1`, several times the
+/// cost), with the subtraction losing at most a bit and a half (2/(e^{2x} + 1) < 0.62 here).
+const TANH_BY_EXP: f64 = 0.4;
 
 /// tanh x (x ≥ 0 in every call), and 1 where it rounds to 1.
 fn tanh(x: f64) -> f64 {
@@ -216,7 +217,9 @@ fn tanh(x: f64) -> f64 {
     } else if x >= TANH_BY_EXP {
         1.0 - 2.0 / ((2.0 * x).exp() + 1.0)
     } else {
-        x.tanh()
+        let x2 = x * x;
+        x * (135135.0 + x2 * (17325.0 + x2 * (378.0 + x2)))
+            / (135135.0 + x2 * (62370.0 + x2 * (3150.0 + 28.0 * x2)))
     }
 }
 
@@ -388,16 +391,19 @@ fn creep_return(trial: [f64; 2], d: [f64; 2], a: [f64; 2]) -> ([f64; 2], [[f64; 
     } else {
         // The root of H lies in (0, |σ_trial|/a_min].
         let (mut lo, mut hi) = (0.0, nt / a[0].min(a[1]));
-        let h_of = |x: f64, t: f64| -> (f64, f64) {
+        // H, H' and H'' at x (t = tanh x; g_i' = t' + a_i, g_i'' = −2t·t').
+        let h_of = |x: f64, t: f64| -> (f64, f64, f64) {
             let dt_dx = 1.0 - t * t;
-            let (mut h, mut dh) = (-1.0, 0.0);
+            let (mut h, mut dh, mut d2h) = (-1.0, 0.0, 0.0);
             for i in 0..2 {
                 let g = t + a[i] * x;
                 let w = q[i] / (g * g);
+                let slope = (dt_dx + a[i]) / g;
                 h += w;
-                dh -= 2.0 * w * (dt_dx + a[i]) / g;
+                dh -= 2.0 * w * slope;
+                d2h += w * (6.0 * slope * slope + 4.0 * t * dt_dx / g);
             }
-            (h, dh)
+            (h, dh, d2h)
         };
         let xc = x.clamp(lo, hi);
         if xc != x {
@@ -405,7 +411,7 @@ fn creep_return(trial: [f64; 2], d: [f64; 2], a: [f64; 2]) -> ([f64; 2], [[f64; 
             t = tanh(x);
         }
         for _ in 0..40 {
-            let (h, dh) = h_of(x, t);
+            let (h, dh, d2h) = h_of(x, t);
             if h.abs() < 1e-13 {
                 break;
             }
@@ -414,7 +420,14 @@ fn creep_return(trial: [f64; 2], d: [f64; 2], a: [f64; 2]) -> ([f64; 2], [[f64; 
             } else {
                 hi = x;
             }
-            let xn = x - h / dh;
+            // Halley's step where it is less than twice Newton's, else Newton's; bisection
+            // where either would leave the bracket.
+            let den = 2.0 * dh * dh - h * d2h;
+            let xn = if den > dh * dh {
+                x - 2.0 * h * dh / den
+            } else {
+                x - h / dh
+            };
             x = if dh < 0.0 && xn > lo && xn < hi {
                 xn
             } else {
@@ -1229,10 +1242,13 @@ mod tests {
 
     #[test]
     fn the_creep_return_s_tanh_is_the_library_s_to_a_few_ulp() {
-        // Both branches and the switch between them, up to where tanh rounds to 1.
+        // The three branches and the switches between them, up to where tanh rounds to 1, and
+        // densely about the first switch.
         let mut worst = 0.0f64;
-        for i in 0..=20_000 {
-            let x = TANH_IS_ONE * i as f64 / 20_000.0;
+        let grid = (0..=20_000)
+            .map(|i| TANH_IS_ONE * i as f64 / 20_000.0)
+            .chain((0..=20_000).map(|i| 2.0 * TANH_BY_EXP * i as f64 / 20_000.0));
+        for x in grid {
             let (ours, lib) = (tanh(x), x.tanh());
             if lib > 0.0 {
                 worst = worst.max((ours - lib).abs() / lib);
@@ -1244,7 +1260,10 @@ mod tests {
             worst < 4.0 * f64::EPSILON,
             "largest relative difference {worst:e}"
         );
-        assert_eq!(tanh(TANH_BY_EXP), 1.0 - 2.0 / (1.0f64.exp() + 1.0));
+        assert_eq!(
+            tanh(TANH_BY_EXP),
+            1.0 - 2.0 / ((2.0 * TANH_BY_EXP).exp() + 1.0)
+        );
     }
 
     #[test]
