@@ -168,21 +168,23 @@ struct Capstan {
 
 impl Capstan {
     fn of(a: f64) -> Capstan {
-        let exp = a.exp();
-        // (e^a − 1)/a, by its series where the difference would lose digits.
         if a.abs() < 1e-3 {
-            Capstan {
-                exp,
-                growth: 1.0 + a * (0.5 + a / 6.0),
-                growth_slope: 0.5 + a / 3.0,
-            }
-        } else {
-            let growth = (exp - 1.0) / a;
-            Capstan {
-                exp,
-                growth,
-                growth_slope: (exp - growth) / a,
-            }
+            // By their series where the differences would lose digits (and no `exp` is needed):
+            // the first terms left out are below 2e-18 here.
+            return Capstan {
+                exp: 1.0
+                    + a * (1.0 + a / 2.0 * (1.0 + a / 3.0 * (1.0 + a / 4.0 * (1.0 + a / 5.0)))),
+                growth: 1.0 + a / 2.0 * (1.0 + a / 3.0 * (1.0 + a / 4.0 * (1.0 + a / 5.0))),
+                growth_slope: 0.5
+                    + a * (1.0 / 3.0 + a * (1.0 / 8.0 + a * (1.0 / 30.0 + a / 144.0))),
+            };
+        }
+        let exp = a.exp();
+        let growth = (exp - 1.0) / a;
+        Capstan {
+            exp,
+            growth,
+            growth_slope: (exp - growth) / a,
         }
     }
 }
@@ -441,7 +443,8 @@ fn creep_return(trial: [f64; 2], d: [f64; 2], a: [f64; 2]) -> ([f64; 2], [[f64; 
         let g = [t + a[0] * x, t + a[1] * x];
         let s = [trial[0] * t / g[0], trial[1] * t / g[1]];
         // Rounding: inside the unit disc.
-        let n = s[0].hypot(s[1]).max(1.0);
+        // (|σ| ≈ 1: no overflow to guard against, so no `hypot`.)
+        let n = (s[0] * s[0] + s[1] * s[1]).sqrt().max(1.0);
         [s[0] / n, s[1] / n]
     };
     // ∂σ_i/∂σ_trial,j = δ_ij·t/g_i + ∂σ_i/∂x·∂x/∂σ_trial,j, with ∂σ_i/∂x = σ_trial,i·a_i·(t'·x
