@@ -1244,6 +1244,43 @@ mod tests {
     }
 
     #[test]
+    fn the_capstan_factors_hold_their_digits_on_both_sides_of_the_series() {
+        for a in [
+            0.0, 1e-9, -1e-7, 5e-4, -9.99e-4, 1e-3, -1.001e-3, 0.02, -0.3, 0.7,
+        ] {
+            let c = Capstan::of(a);
+            // References from expm1, and the slope (e^a − (e^a − 1)/a)/a = (a·e^a − expm1 a)/a²
+            // by central differences of expm1(a)/a.
+            let growth = if a == 0.0 { 1.0 } else { a.exp_m1() / a };
+            let g = |x: f64| if x == 0.0 { 1.0 } else { x.exp_m1() / x };
+            let h = 1e-5;
+            let slope = (g(a + h) - g(a - h)) / (2.0 * h);
+            assert!(
+                (c.exp - a.exp()).abs() < 2e-16 * a.exp(),
+                "a {a}: exp {}",
+                c.exp
+            );
+            // The series below 1e-3 to rounding; (e^a − 1)/a above it loses the digits of the
+            // difference, ε/|a| at most.
+            let tol = if a.abs() < 1e-3 {
+                4e-16
+            } else {
+                4e-16 + f64::EPSILON / a.abs()
+            };
+            assert!(
+                (c.growth - growth).abs() < tol * growth,
+                "a {a}: growth {} against {growth}",
+                c.growth
+            );
+            assert!(
+                (c.growth_slope - slope).abs() < 1e-9,
+                "a {a}: slope {} against {slope}",
+                c.growth_slope
+            );
+        }
+    }
+
+    #[test]
     fn the_creep_return_s_tanh_is_the_library_s_to_a_few_ulp() {
         // The three branches and the switches between them, up to where tanh rounds to 1, and
         // densely about the first switch.
