@@ -62,7 +62,7 @@ fn sine_rotation(t: f64) -> ([f64; 3], [f64; 3]) {
     )
 }
 
-/// 5 mm/s pushing, reversing at 0.5 s, with 2 rev/s of rotation: v_c/v_a = 0.785 on the
+/// 5 mm/s pushing, reversing at 0.5 s, with 2 rev/s of rotation: v_c/v_a = r_o·ω/v_a = 0.63 on the
 /// Ø0.5 mm wire.
 fn combined(t: f64) -> ([f64; 3], [f64; 3]) {
     let v = 5e-3;
