@@ -508,6 +508,36 @@ fn static_equilibrium_converges_in_non_planar_tubes() {
 }
 
 #[test]
+fn static_equilibrium_stops_at_the_rounding_floor_with_a_shift_on() {
+    // Found by the transfer block's identification (fit point 4): the default scene with a bend of
+    // R = 0.391 m, θ = 1.014 rad, μ = 0.254 reached its equilibrium to 3e-17 m in 20 iterations,
+    // but its line search kept finding rounding noise, the Levenberg shift never returned to 0
+    // and the convergence test (plain Newton) was never taken: "not converged after 500
+    // iterations". At the rounding floor the plain Newton correction now decides.
+    use instrument_in_tube::fmi::instance::{Instance, ModelState};
+    use instrument_in_tube::fmi::variables as vars;
+    let mut inst = Instance::new("static".into(), None);
+    inst.model_state = ModelState::InitializationMode;
+    for (vr, v) in [
+        (vars::VR_BEND_RADIUS, 0.39080368289537515),
+        (vars::VR_BEND_ANGLE, 1.0140307131539155),
+        (vars::VR_TUBE_INNER_RADIUS, 0.0020687936781082676),
+        (vars::VR_E, 220282935400.11603),
+        (vars::VR_MU, 0.2536378103261612),
+        (vars::VR_SPRING_EXTENSION, 0.05241255624447541),
+    ] {
+        inst.set_real(vr, v).unwrap();
+    }
+    inst.initialize()
+        .unwrap_or_else(|e| panic!("static equilibrium failed: {e:?}"));
+    // At rest in equilibrium F_in is F_out through the bend (no friction at rest).
+    let f_in = inst.get_real(vars::VR_F_IN).unwrap();
+    let f_out = inst.get_real(vars::VR_F_OUT).unwrap();
+    println!("F_in {f_in} N, F_out {f_out} N");
+    assert!(f_in.is_finite() && f_out > 0.0 && (f_in / f_out - 1.0).abs() < 0.01);
+}
+
+#[test]
 fn static_equilibrium_with_the_tip_beyond_an_exit_that_bends_back() {
     // Found by the stress test (seed 78): a 1.01 m nitinol wire in a tube of two arcs and two
     // Béziers whose tip lies 2.2 cm beyond the exit. The nodes beyond the exit had their

@@ -278,6 +278,7 @@ impl<'m> StaticProblem<'m> {
             self.update_tangents(nodes)?;
             let mut last_err = String::new();
             let mut moved = false;
+            let mut plain_tried = false;
             for attempt in 0..MAX_SHIFTS {
                 if let Err(e) = self.factor(nodes, &lambda, shift) {
                     last_err = e;
@@ -293,6 +294,14 @@ impl<'m> StaticProblem<'m> {
                 if shift == 0.0 && step.max_move < CONVERGED_MOVE && step.max_turn < CONVERGED_TURN
                 {
                     return Ok(self.tensions(lambda));
+                }
+                if shift > 0.0 && step.at_rounding_floor() && !plain_tried {
+                    // A shifted step at the rounding floor: the plain Newton correction decides
+                    // whether this is the solution (else the shift would keep a converged solve
+                    // from ever taking the test above: its line search finds rounding noise).
+                    plain_tried = true;
+                    shift = 0.0;
+                    continue;
                 }
                 let lambda_plus: Vec<f64> = (0..n).map(|i| lambda[i] + step.dlambda(i)).collect();
                 let slope0 = self.slope(nodes, &step, 0.0, &lambda_plus)?;
