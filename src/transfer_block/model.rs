@@ -365,7 +365,8 @@ fn creep_return(trial: [f64; 2], d: [f64; 2], a: [f64; 2]) -> ([f64; 2], [[f64; 
     // Both starts are below the root (tanh x ≤ x, tanh x < 1), where the second is at or above
     // TANH_IS_ONE it is the root; Halley's iteration on the concave function reaches it from
     // there in about three steps (Newton's took four or five).
-    let mut x = (nt / (1.0 + a1)).max((nt - 1.0) / a1);
+    let lower = (nt / (1.0 + a1)).max((nt - 1.0) / a1);
+    let mut x = lower;
     let mut t = tanh(x);
     if x < TANH_IS_ONE {
         for _ in 0..12 {
@@ -373,16 +374,9 @@ fn creep_return(trial: [f64; 2], d: [f64; 2], a: [f64; 2]) -> ([f64; 2], [[f64; 
             if h.abs() < 1e-14 * nt {
                 break;
             }
-            // Halley's step (cubic convergence, f'' = −2t·(1 − t²)) where it is less than twice
-            // Newton's (near the root), else Newton's.
-            let d1 = 1.0 - t * t + a1;
-            let d2 = -2.0 * t * (1.0 - t * t);
-            let den = 2.0 * d1 * d1 - h * d2;
-            x -= if den > d1 * d1 {
-                2.0 * h * d1 / den
-            } else {
-                h / d1
-            };
+            // f'' = −2t·(1 − t²). A Halley step may pass the root, and the step back from
+            // above may land below the start: kept at or above it (so x ≥ 0, as tanh wants).
+            x = (x - halley_step(h, 1.0 - t * t + a1, -2.0 * t * (1.0 - t * t))).max(lower);
             t = tanh(x);
         }
     }
@@ -422,14 +416,8 @@ fn creep_return(trial: [f64; 2], d: [f64; 2], a: [f64; 2]) -> ([f64; 2], [[f64; 
             } else {
                 hi = x;
             }
-            // Halley's step where it is less than twice Newton's, else Newton's; bisection
-            // where either would leave the bracket.
-            let den = 2.0 * dh * dh - h * d2h;
-            let xn = if den > dh * dh {
-                x - 2.0 * h * dh / den
-            } else {
-                x - h / dh
-            };
+            // Bisection where the step would leave the bracket.
+            let xn = x - halley_step(h, dh, d2h);
             x = if dh < 0.0 && xn > lo && xn < hi {
                 xn
             } else {
@@ -478,6 +466,18 @@ fn creep_return(trial: [f64; 2], d: [f64; 2], a: [f64; 2]) -> ([f64; 2], [[f64; 
         }
     }
     (sigma, jac)
+}
+
+/// The correction of one step on the root of f with value `f`, slope `d1` and curvature `d2`
+/// (x ← x − the result): Halley's, 2f·f'/(2f'² − f·f'') (cubic convergence), where it is less
+/// than twice Newton's (near the root), else Newton's, f/f'.
+fn halley_step(f: f64, d1: f64, d2: f64) -> f64 {
+    let den = 2.0 * d1 * d1 - f * d2;
+    if den > d1 * d1 {
+        2.0 * f * d1 / den
+    } else {
+        f / d1
+    }
 }
 
 /// The Coulomb return: the elastic predictor `trial` inside the unit disc, else returned onto it
@@ -747,7 +747,6 @@ impl Chain {
         snap: bool,
         ws: &mut Workspace,
     ) -> Option<(f64, f64, Evaluation)> {
-        let x0 = st.x_out + (x_in - st.x_in);
         if !snap {
             // The predictor: the tip goes on at its velocity of the last sub-step; else it stays.
             let (x_p, phi_p) = (st.x_out + st.v_out * dt, st.theta_out + st.omega_out * dt);
@@ -755,6 +754,7 @@ impl Chain {
                 .newton(st, x_in, th_in, dt, x_p, phi_p, ws)
                 .or_else(|| self.newton(st, x_in, th_in, dt, st.x_out, st.theta_out, ws));
         }
+        let x0 = st.x_out + (x_in - st.x_in);
         let dir = if th_in >= st.theta_out { 1.0 } else { -1.0 };
         (1..=SNAP_GUESSES).find_map(|j| {
             let phi0 = st.theta_out + dir * SNAP_SPACING * j as f64;
