@@ -83,22 +83,24 @@ fn run(model: i32, ints: &[(u32, i32)], motion: Motion, n: usize) -> (Vec<f64>, 
     (cpu, wall, f_in)
 }
 
-/// (CPU, wall) per call of the default scene's chain advanced by 1 ms steps of the same input.
-fn chain_alone(n: usize) -> (Vec<f64>, Vec<f64>) {
+/// (CPU, wall) per call of the default scene's chain advanced by 1 ms steps of `motion`, with
+/// one workspace kept from step to step as the instance keeps it.
+fn chain_alone(motion: Motion, n: usize) -> (Vec<f64>, Vec<f64>) {
     let mut inst = Instance::new("bench".into(), None);
     inst.model_state = ModelState::InitializationMode;
     inst.set_integer(vars::VR_MODEL, 2).unwrap();
     inst.initialize().unwrap();
     let block = inst.block.take().unwrap();
     let mut st = block.state.clone();
-    let (h, a, w) = (1e-3, 0.02, std::f64::consts::TAU);
+    let mut ws = block.chain.workspace();
+    let h = 1e-3;
     let (mut cpu, mut wall) = (Vec::with_capacity(n), Vec::with_capacity(n));
     for k in 1..=n {
-        let t = k as f64 * h;
+        let (x, th) = motion.at(k as f64 * h);
         let (c0, w0) = (thread_cpu(), Instant::now());
         block
             .chain
-            .advance(&mut st, a * (w * t).sin(), 0.0, h)
+            .advance_in(&mut st, x[0], th[0], h, &mut ws)
             .unwrap();
         wall.push(w0.elapsed().as_secs_f64());
         cpu.push(thread_cpu() - c0);
@@ -174,10 +176,10 @@ fn main() {
         }
         ratios.push((motion.name, medians));
     }
-    // The block's solve alone (`Chain::advance`), without the instance around it.
-    let (cpu, wall) = chain_alone(n);
+    // The block's solve alone (`Chain::advance_in`), without the instance around it.
+    let (cpu, wall) = chain_alone(motions[0], n);
     println!(
-        "\nthe chain's solve alone (`Chain::advance`, the translation input): median {:.2} µs CPU, {:.2} µs wall",
+        "\nthe chain's solve alone (`Chain::advance_in` with a kept workspace, the translation input): median {:.2} µs CPU, {:.2} µs wall",
         us(percentile(&cpu, 0.5)),
         us(percentile(&wall, 0.5))
     );
