@@ -90,20 +90,25 @@ fn broad_phase_reproduces_the_full_search_on_a_bezier_tube() {
     on.solver.rtol = 1e-6;
     let mut off = on.clone();
     off.fidelity.broad_phase = Switch::Off;
-    // The same full search with the tolerance changed by one part in a million: how far a
-    // round-off-sized change travels in this stick-slip run (its sensitivity).
-    let mut nudged = off.clone();
-    nudged.solver.rtol = 1.000001e-6;
     let (a, sa) = run(&on, 0.5, 0.01);
     let (b, sb) = run(&off, 0.5, 0.01);
-    let (c, _) = run(&nudged, 0.5, 0.01);
+    // The same full search with the tolerance changed by a few parts in a million: how far a
+    // round-off-sized change travels in this stick-slip run (its sensitivity), the largest of
+    // three such changes, since one alone can happen to travel little.
+    let sensitivity = [1.000001, 0.999999, 1.000003]
+        .iter()
+        .map(|f| {
+            let mut nudged = off.clone();
+            nudged.solver.rtol = f * 1e-6;
+            worst_difference(&run(&nudged, 0.5, 0.01).0, &b).0
+        })
+        .fold(0.0, f64::max);
     // Skipped sites carry no load either way; what differs is the warm start of the Bézier
     // closest-point Newton when a site is searched again: round-off, which the run then
     // carries on like any other perturbation of that size.
     let (worst, col) = worst_difference(&a, &b);
-    let (sensitivity, _) = worst_difference(&c, &b);
     println!(
-        "broad phase on/off: {} / {} steps, largest output difference {worst:.2e} of its column's range ({}); a 1e-6 change of rtol: {sensitivity:.2e}",
+        "broad phase on/off: {} / {} steps, largest output difference {worst:.2e} of its column's range ({}); rtol changed by 1e-6 to 3e-6: up to {sensitivity:.2e}",
         sa.steps, sb.steps, COLUMNS[col].0
     );
     assert!(

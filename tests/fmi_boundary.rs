@@ -11,7 +11,7 @@ use std::ffi::{CStr, CString};
 use std::ptr::{null, null_mut};
 
 mod common;
-use common::{instantiate_logging, messages, messages_at, serialize};
+use common::{instantiate_logging, messages, messages_at, quick_discard_scene, serialize};
 
 fn instantiate(name: &str, guid: &str) -> fmi2Component {
     instantiate_logging(name, guid, true)
@@ -459,7 +459,8 @@ fn assert_clean(msgs: &[String]) {
 #[test]
 fn a_discard_reason_reaches_the_logger_with_logging_off() {
     let c = instantiate_logging("discard", GUID, false);
-    assert_eq!(init(c, None), fmi2Status_fmi2OK);
+    let scene = quick_discard_scene("discard");
+    assert_eq!(init(c, scene.to_str()), fmi2Status_fmi2OK);
     run(c, 0, 12, 1e-3);
     // A 10 m jump of the proximal end within 1 ms: the integrator gives up.
     assert_eq!(set_real(c, vars::VR_X_IN, 10.0), fmi2Status_fmi2OK);
@@ -496,6 +497,7 @@ fn a_discard_reason_reaches_the_logger_with_logging_off() {
     assert_eq!(messages("discard").len(), 2);
     assert_clean(&messages("discard"));
     unsafe { fmi2FreeInstance(c) };
+    let _ = std::fs::remove_file(scene);
 }
 
 #[test]

@@ -15,7 +15,7 @@ use std::path::Path;
 use std::ptr::null_mut;
 
 mod common;
-use common::{instantiate_logging, messages};
+use common::{instantiate_logging, messages, quick_discard_scene};
 
 fn set_real(c: fmi2Component, vr: u32, v: f64) -> fmi2Status {
     unsafe { fmi2SetReal(c, &vr, 1, &v) }
@@ -50,8 +50,12 @@ fn enter(c: fmi2Component, scene: Option<&str>) {
 }
 
 fn ready(name: &str) -> fmi2Component {
+    ready_with(name, None)
+}
+
+fn ready_with(name: &str, scene: Option<&str>) -> fmi2Component {
     let c = instantiate_logging(name, GUID, true);
-    enter(c, None);
+    enter(c, scene);
     assert_eq!(unsafe { fmi2ExitInitializationMode(c) }, fmi2Status_fmi2OK);
     c
 }
@@ -235,7 +239,8 @@ fn an_on_that_cannot_apply_is_an_error_at_initialisation_and_can_be_corrected() 
 
 #[test]
 fn a_discard_is_restarted_by_rollback() {
-    let c = ready("discard_rollback");
+    let scene = quick_discard_scene("discard_rollback");
+    let c = ready_with("discard_rollback", scene.to_str());
     for k in 0..12 {
         step(c, k);
     }
@@ -251,7 +256,7 @@ fn a_discard_is_restarted_by_rollback() {
     // The outputs are those of the last good point; rolled back, the run goes on as before.
     assert_eq!((get(c, vars::VR_X_OUT), get(c, vars::VR_F_IN)), (x, f));
     assert_eq!(unsafe { fmi2SetFMUstate(c, st) }, fmi2Status_fmi2OK);
-    let other = ready("discard_reference");
+    let other = ready_with("discard_reference", scene.to_str());
     let rest: Vec<_> = (0..30).map(|k| step(other, k)).collect();
     for (k, want) in rest.iter().enumerate().skip(12) {
         assert_eq!(step(c, k), *want, "step {k} after the rollback");
@@ -261,6 +266,7 @@ fn a_discard_is_restarted_by_rollback() {
         fmi2FreeInstance(c);
         fmi2FreeInstance(other);
     }
+    let _ = std::fs::remove_file(scene);
 }
 
 #[test]

@@ -15,9 +15,16 @@ use crate::geometry::{Centerline, ProjectionHint};
 use crate::integrator::{MechanicalSystem, NodeStates, QuadratureRates, SystemError, TangentPart};
 use crate::linalg::BlockTridiagonal;
 use crate::math::{c, exp_so3, skew};
-use crate::scene::{ContactPoints, PlaneOfMotion, ValidatedScene};
+use crate::scene::{ContactPoints, MassLumping, PlaneOfMotion, ValidatedScene};
 use nalgebra::{Matrix3, Matrix6, RealField, SMatrix, SVector, Vector3};
 use num_dual::{Derivative, DualSVec64};
+
+/// Bending rotary inertia per end node of an element under [`MassLumping::Hrz`], as a multiple of
+/// ρA·l₀³ \[kg·m²\]. The cubic Hermite element's consistent mass, (ρA·l₀/420)·[[156, 22l₀, 54,
+/// −13l₀], …], has the diagonal 156, 4l₀², 156, 4l₀²; scaled so that the translational entries
+/// sum to the element's mass ρA·l₀, the rotational ones are 4l₀²·ρA·l₀/312 = ρA·l₀³/78
+/// (Hinton, Rock and Zienkiewicz 1976), in each of the two bending planes.
+pub const HRZ_BENDING_INERTIA: f64 = 1.0 / 78.0;
 
 /// Prescribed proximal node at one instant: (x, R, v, ω, a, α).
 pub type ProximalState = (
@@ -651,9 +658,14 @@ impl WireModel {
         let mut node_mass = vec![0.0; n_nodes];
         let mut node_inertia = vec![Vector3::zeros(); n_nodes];
         for (e, &l0) in w.element_lengths.iter().enumerate() {
+            let bending = match w.mass_lumping {
+                MassLumping::Hrz => HRZ_BENDING_INERTIA * w.rho_a * l0.powi(3),
+                MassLumping::Nodal => 0.0,
+            };
             for node in [e, e + 1] {
                 node_mass[node] += 0.5 * l0 * w.rho_a;
-                node_inertia[node] += Vector3::new(w.rho_j, w.rho_i, w.rho_i) * (0.5 * l0);
+                node_inertia[node] += Vector3::new(w.rho_j, w.rho_i, w.rho_i) * (0.5 * l0)
+                    + Vector3::new(0.0, bending, bending);
             }
         }
         node_mass[n_el] += scene.tip.mass;

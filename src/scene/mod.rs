@@ -20,8 +20,8 @@ mod validated;
 pub use error::SceneError;
 pub use schema::{
     ContactPointsSpec, ContactSpec, FidelitySpec, FrictionSpec, InitialStateSpec, InputsSpec,
-    MethodSpec, PlatformSpec, Scene, SolverSpec, StageSolverSpec, Switch, TipSpec, TipSpringSpec,
-    TubeSpec, WireSpec, DEFAULT_SCENE_JSON,
+    MassLumping, MethodSpec, PlatformSpec, Scene, SolverSpec, StageSolverSpec, Switch, TipSpec,
+    TipSpringSpec, TubeSpec, WireSpec, DEFAULT_SCENE_JSON,
 };
 pub use validate::{
     DEFAULT_MAX_LENGTH_RATIO, DEFAULT_STRAIGHT_ELEMENTS, ELEMENT_LENGTH_SUM_TOLERANCE, MAX_ELEMENTS,

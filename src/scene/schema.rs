@@ -117,6 +117,31 @@ pub struct WireSpec {
     /// Kelvin–Voigt damping time constant β \[s\] ≥ 0.
     #[serde(default)]
     pub structural_damping: f64,
+    /// How each element's mass is put on its two nodes (default `hrz`).
+    #[serde(default)]
+    pub mass_lumping: MassLumping,
+}
+
+/// How the mass of each element is lumped on its two end nodes.
+///
+/// Both put ρA·l₀/2 of translational mass and ρ·[J, I, I]·l₀/2 of section inertia at each end of
+/// an element. They differ in the bending rotary inertia that the element's centerline mass gives
+/// its end nodes: SPACAR, the thesis' code, distributes the mass along the cubic centerline
+/// (thesis §4.2), and the consistent mass of that cubic has rotational terms of order ρA·l₀³
+/// about the two bending axes, three orders of magnitude above the section's ρI·l₀ on a thin
+/// wire.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MassLumping {
+    /// Hinton–Rock–Zienkiewicz lumping of the cubic element's consistent mass: its diagonal,
+    /// scaled so that the translational part is the element's mass. That adds ρA·l₀³/78 of
+    /// rotary inertia about both bending axes at each end of an element (none about the wire's
+    /// axis), and converges to the same continuum as [`MassLumping::Nodal`], which drops it.
+    #[default]
+    Hrz,
+    /// Half the element's mass and section inertia at each end, nothing more: the node's bending
+    /// rotary inertia is the section's alone.
+    Nodal,
 }
 
 /// Where the contact law is evaluated (see [`super::ContactPoints`]).

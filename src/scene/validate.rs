@@ -82,6 +82,7 @@ impl Scene {
             element_lengths,
             axially_rigid: self.wire.axially_rigid,
             structural_damping: section.structural_damping,
+            mass_lumping: self.wire.mass_lumping,
         };
         let mut scene = ValidatedScene {
             wire,

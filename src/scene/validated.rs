@@ -1,7 +1,7 @@
 //! The validated scene: every field checked, every derived property computed, SI units throughout.
 //! This is what the model assembly consumes; it is built only by [`Scene::validate`](super::Scene::validate).
 
-use super::schema::Switch;
+use super::schema::{MassLumping, Switch};
 use crate::geometry::Centerline;
 use crate::inputs::Profile;
 use nalgebra::Vector3;
@@ -43,6 +43,8 @@ pub struct WireParams {
     pub axially_rigid: bool,
     /// Stiffness-proportional (Kelvin–Voigt) damping time constant β \[s\]: σ_d = β·K·ε̇. 0 = none.
     pub structural_damping: f64,
+    /// How each element's mass is put on its nodes.
+    pub mass_lumping: MassLumping,
 }
 
 /// Where the contact law is evaluated.

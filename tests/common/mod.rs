@@ -109,3 +109,17 @@ pub fn serialize(c: fmi2Component, st: fmi2FMUstate) -> Vec<fmi2Byte> {
         buf
     }
 }
+
+/// Writes the default scene with `solver.min_step` = 1e-6 s to a file of its own and returns its
+/// path: a scene on which an input the wire cannot follow (a 10 m jump of the proximal end within
+/// one 1 ms step) makes the integrator give up within milliseconds, where the default 1e-12 s
+/// would first halve the step for seconds. The run is otherwise the default scene's: its steps
+/// stay far above 1e-6 s on a 20 mm, 1 Hz sine.
+pub fn quick_discard_scene(name: &str) -> std::path::PathBuf {
+    let mut scene: serde_json::Value =
+        serde_json::from_str(instrument_in_tube::scene::DEFAULT_SCENE_JSON).unwrap();
+    scene["solver"]["min_step"] = serde_json::json!(1e-6);
+    let path = std::env::temp_dir().join(format!("iit_{name}_{}.json", std::process::id()));
+    std::fs::write(&path, scene.to_string()).unwrap();
+    path
+}
