@@ -142,3 +142,144 @@ pub fn add_forces(links: &[Link], lambda: &[f64], f: &mut [Vector3<f64>]) {
         }
     }
 }
+
+/// Solves the constrained lumped-mass system [M Gᵀ; G 0]·[a; λ] = [f; g] of a chain in O(n),
+/// where M = diag(m_k·I₃) is the translational mass of the free nodes (`inv_mass` gives 1/m_k)
+/// and G the links' Jacobian (row k: e_k at node k, −e_k at node k − 1).
+///
+/// Through the Schur complement: λ solves (G·M⁻¹·Gᵀ)·λ = G·M⁻¹·f − g, a symmetric positive
+/// definite tridiagonal system (diagonal 1/m_k + 1/m_{k−1}, off-diagonal −e_k·e_{k+1}/m_k; the
+/// base is prescribed, so link 0 has only 1/m_0), solved by Thomas' algorithm; then
+/// a = M⁻¹·(f − Gᵀ·λ). `f` holds f on entry and a on return; `work` needs n entries. The same
+/// answer as factorising the 7×7-block system, in a few multiplications per node. Returns false
+/// when a pivot is not positive and finite (a degenerate chain).
+pub fn solve_lumped(
+    links: &[Link],
+    inv_mass: impl Fn(usize) -> f64,
+    f: &mut [Vector3<f64>],
+    g: &[f64],
+    lambda: &mut [f64],
+    work: &mut [f64],
+) -> bool {
+    let n = links.len();
+    // y = M⁻¹ f, and the right-hand side G·y − g into λ.
+    for (k, fk) in f.iter_mut().enumerate().take(n) {
+        *fk *= inv_mass(k);
+    }
+    for k in 0..n {
+        let gy = if k == 0 {
+            links[0].e.dot(&f[0])
+        } else {
+            links[k].e.dot(&(f[k] - f[k - 1]))
+        };
+        lambda[k] = gy - g[k];
+    }
+    // Thomas' algorithm: work holds the eliminated super-diagonal c'_k.
+    let mut prev_c = 0.0;
+    for k in 0..n {
+        let diag = inv_mass(k) + if k == 0 { 0.0 } else { inv_mass(k - 1) };
+        // Sub-diagonal entry of row k (= super-diagonal of row k − 1, symmetric).
+        let sub = if k == 0 {
+            0.0
+        } else {
+            -links[k - 1].e.dot(&links[k].e) * inv_mass(k - 1)
+        };
+        let pivot = diag - sub * prev_c;
+        if !(pivot > 0.0 && pivot.is_finite()) {
+            return false;
+        }
+        let sup = if k + 1 < n {
+            -links[k].e.dot(&links[k + 1].e) * inv_mass(k)
+        } else {
+            0.0
+        };
+        let rhs_prev = if k == 0 { 0.0 } else { lambda[k - 1] };
+        lambda[k] = (lambda[k] - sub * rhs_prev) / pivot;
+        prev_c = sup / pivot;
+        work[k] = prev_c;
+    }
+    for k in (0..n.saturating_sub(1)).rev() {
+        lambda[k] -= work[k] * lambda[k + 1];
+    }
+    // a = y − M⁻¹·Gᵀλ, (Gᵀλ)_k = e_k·λ_k − e_{k+1}·λ_{k+1}.
+    for k in 0..n {
+        let mut gl = links[k].e * lambda[k];
+        if k + 1 < n {
+            gl -= links[k + 1].e * lambda[k + 1];
+        }
+        f[k] -= gl * inv_mass(k);
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{DMatrix, DVector};
+
+    /// `solve_lumped` against a dense LU of the assembled [M Gᵀ; G 0] of a bent chain.
+    #[test]
+    fn lumped_kkt_solve_matches_the_dense_system() {
+        let n = 6;
+        let base = Vector3::new(0.0, 0.0, 0.0);
+        let xs: Vec<Vector3<f64>> = (0..n)
+            .map(|k| {
+                let s = (k + 1) as f64;
+                Vector3::new(0.1 * s, 0.02 * s * s, 0.01 * (s * 1.3).sin())
+            })
+            .collect();
+        let lengths: Vec<f64> = (0..n)
+            .map(|k| {
+                let p = if k == 0 { base } else { xs[k - 1] };
+                (xs[k] - p).norm() * 0.999
+            })
+            .collect();
+        let mut ls = vec![Link::default(); n];
+        links(&base, &xs, &lengths, &mut ls);
+        let mass: Vec<f64> = (0..n).map(|k| 1e-3 * (1.0 + 0.3 * k as f64)).collect();
+        let f: Vec<Vector3<f64>> = (0..n)
+            .map(|k| Vector3::new(0.3 - 0.1 * k as f64, 0.2 * (k as f64).cos(), -0.05))
+            .collect();
+        let g: Vec<f64> = (0..n).map(|k| 0.01 * (k as f64 - 2.0)).collect();
+
+        // Dense: unknowns (a_0 … a_{n−1}, λ_0 … λ_{n−1}).
+        let dim = 4 * n;
+        let mut a = DMatrix::<f64>::zeros(dim, dim);
+        let mut b = DVector::<f64>::zeros(dim);
+        for k in 0..n {
+            for r in 0..3 {
+                a[(3 * k + r, 3 * k + r)] = mass[k];
+                b[3 * k + r] = f[k][r];
+                let e = ls[k].e[r];
+                // Gᵀ: λ_k acts with e_k on node k and with −e_k on node k − 1.
+                a[(3 * k + r, 3 * n + k)] = e;
+                a[(3 * n + k, 3 * k + r)] = e;
+                if k >= 1 {
+                    a[(3 * (k - 1) + r, 3 * n + k)] = -e;
+                    a[(3 * n + k, 3 * (k - 1) + r)] = -e;
+                }
+            }
+            b[3 * n + k] = g[k];
+        }
+        let x = a.lu().solve(&b).expect("regular KKT system");
+
+        let mut acc = f.clone();
+        let mut lambda = vec![0.0; n];
+        let mut work = vec![0.0; n];
+        assert!(solve_lumped(
+            &ls,
+            |k| 1.0 / mass[k],
+            &mut acc,
+            &g,
+            &mut lambda,
+            &mut work
+        ));
+        let scale = x.amax();
+        for k in 0..n {
+            for r in 0..3 {
+                approx::assert_relative_eq!(acc[k][r], x[3 * k + r], epsilon = 1e-12 * scale);
+            }
+            approx::assert_relative_eq!(lambda[k], x[3 * n + k], epsilon = 1e-12 * scale);
+        }
+    }
+}

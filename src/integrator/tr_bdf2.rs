@@ -237,9 +237,13 @@ pub struct TrBdf2 {
     /// Tangents and factorised iteration matrix, shared with snapshots until either changes.
     cache: Arc<IterationCache>,
     a_mat: BlockTridiagonal<7>,
-    /// Factorisation for the consistent accelerations of the explicit stage.
-    lu0: BlockTridiagonalLu<7>,
     links: Vec<Link>,
+    /// Work space of the chain's lumped-mass solves ([`constraints::solve_lumped`]): the
+    /// constraint right-hand side, the multipliers of a projection and Thomas' eliminated
+    /// super-diagonal.
+    kkt_g: Vec<f64>,
+    kkt_lambda: Vec<f64>,
+    kkt_work: Vec<f64>,
     /// Link vectors and base position at the step's start (see [`constraints::links_moved`]).
     chain_n: Vec<Vector3<f64>>,
     base_n: Vector3<f64>,
@@ -251,8 +255,6 @@ pub struct TrBdf2 {
     /// When every column of `reduction` is one ±1 entry: (row, sign) per column.
     selection: Option<[(usize, f64); 4]>,
     a_red: BlockTridiagonal<4>,
-    /// The planar reduction of `lu0`.
-    lu0_red: BlockTridiagonalLu<4>,
     rhs_red: Vec<f64>,
     /// hd of the current factorisation (NaN = none).
     factored_hd: f64,
@@ -312,15 +314,16 @@ impl TrBdf2 {
                 lu_red: BlockTridiagonalLu::new(n_nodes),
             }),
             a_mat: BlockTridiagonal::zeros(n_nodes),
-            lu0: BlockTridiagonalLu::new(n_nodes),
             links: vec![Link::default(); n_nodes],
+            kkt_g: vec![0.0; n_nodes],
+            kkt_lambda: vec![0.0; n_nodes],
+            kkt_work: vec![0.0; n_nodes],
             chain_n: vec![Vector3::zeros(); n_nodes],
             base_n: Vector3::zeros(),
             plane: None,
             reduction: SMatrix::zeros(),
             selection: None,
             a_red: BlockTridiagonal::zeros(n_nodes),
-            lu0_red: BlockTridiagonalLu::new(n_nodes),
             rhs_red: vec![0.0; 4 * n_nodes],
             factored_hd: f64::NAN,
             tangents_valid: false,
@@ -420,39 +423,28 @@ impl TrBdf2 {
         };
         let (xb, vb, ab) = sys.base_motion(t);
         constraints::links(&xb, &s.x, lengths, &mut self.links);
-        self.a_mat.set_zero();
+        // The constraints act on the translations only: the rotations' rows are the
+        // unconstrained ones, the translations' the chain's lumped-mass system.
         for i in 0..n {
-            let d = self.a_mat.diag_mut(i);
-            let m = sys.mass(i);
-            for r in 0..3 {
-                d[(r, r)] = m;
-            }
             let js = spatial_inertia(&s.r[i], &sys.inertia(i));
-            d.fixed_view_mut::<3, 3>(3, 3).copy_from(&js);
-            let rm = self.tau[i] - s.w[i].cross(&(js * s.w[i]));
-            for r in 0..3 {
-                self.rhs[7 * i + r] = self.f[i][r];
-                self.rhs[7 * i + 3 + r] = rm[r];
-            }
-            self.rhs[7 * i + 6] = -constraints::velocity_term(i, &self.links[i], &vb, &ab, &s.v);
+            let rhs = self.tau[i] - s.w[i].cross(&(js * s.w[i]));
+            self.s1.alpha[i] = js.lu().solve(&rhs).unwrap_or_else(Vector3::zeros);
+            self.kkt_g[i] = -constraints::velocity_term(i, &self.links[i], &vb, &ab, &s.v);
         }
-        constraints::add_blocks(&mut self.a_mat, Some(&self.links), &self.s1.lambda, 0.0);
-        if !self.factor_lu0() {
+        if !constraints::solve_lumped(
+            &self.links,
+            |i| 1.0 / sys.mass(i),
+            &mut self.f,
+            &self.kkt_g,
+            &mut self.s1.lambda,
+            &mut self.kkt_work,
+        ) {
             return Err(IntegrationError::System {
                 t,
                 source: super::SystemError("singular constrained mass matrix".into()),
             });
         }
-        self.solve_lu0();
-        for i in 0..n {
-            self.s1.a[i] = Vector3::new(self.rhs[7 * i], self.rhs[7 * i + 1], self.rhs[7 * i + 2]);
-            self.s1.alpha[i] = Vector3::new(
-                self.rhs[7 * i + 3],
-                self.rhs[7 * i + 4],
-                self.rhs[7 * i + 5],
-            );
-            self.s1.lambda[i] = self.rhs[7 * i + 6];
-        }
+        self.s1.a.copy_from_slice(&self.f);
         let mut p = p;
         p[1] -= self.s1.lambda[0] * self.links[0].e.dot(&vb);
         Ok(p)
@@ -602,28 +594,6 @@ impl TrBdf2 {
         }
     }
 
-    /// Factorises `a_mat` (a constrained mass matrix) into `lu0`, reduced for a planar system.
-    fn factor_lu0(&mut self) -> bool {
-        self.stats.factorizations += 1;
-        if self.plane.is_some() {
-            self.reduce_a_mat();
-            self.lu0_red.factor(&self.a_red).is_ok()
-        } else {
-            self.lu0.factor(&self.a_mat).is_ok()
-        }
-    }
-
-    fn solve_lu0(&mut self) {
-        solve_reduced(
-            self.plane.is_some(),
-            &self.reduction,
-            &self.lu0,
-            &self.lu0_red,
-            &mut self.rhs,
-            &mut self.rhs_red,
-        );
-    }
-
     fn solve_rhs(&mut self) {
         solve_reduced(
             self.plane.is_some(),
@@ -705,40 +675,35 @@ impl TrBdf2 {
                 continue;
             }
             constraints::links(&xb, &s.x, lengths, &mut self.links);
-            if sweep == 0 || sweep == 2 || !project_x {
-                self.a_mat.set_zero();
-                for i in 0..n {
-                    let d = self.a_mat.diag_mut(i);
-                    let m = sys.mass(i);
-                    for r in 0..6 {
-                        d[(r, r)] = if r < 3 { m } else { 1.0 };
-                    }
-                }
-                constraints::add_blocks(&mut self.a_mat, Some(&self.links), &self.s1.lambda, 0.0);
-                if !self.factor_lu0() {
-                    return Err(IntegrationError::System {
-                        t,
-                        source: super::SystemError("singular constraint projection".into()),
-                    });
-                }
-            }
-            self.rhs.iter_mut().for_each(|z| *z = 0.0);
             for i in 0..n {
-                self.rhs[7 * i + 6] = if sweep < 2 {
+                self.kkt_g[i] = if sweep < 2 {
                     -self.links[i].c
                 } else {
                     // ċ = e·(v_k − v_{k−1}) with v_{−1} the base velocity.
                     let vp = if i == 0 { vb } else { s.v[i - 1] };
                     -self.links[i].e.dot(&(s.v[i] - vp))
                 };
+                self.f[i] = Vector3::zeros();
             }
-            self.solve_lu0();
+            // The mass-orthogonal correction d of [M Gᵀ; G 0]·[d; μ] = [0; −c].
+            if !constraints::solve_lumped(
+                &self.links,
+                |i| 1.0 / sys.mass(i),
+                &mut self.f,
+                &self.kkt_g,
+                &mut self.kkt_lambda,
+                &mut self.kkt_work,
+            ) {
+                return Err(IntegrationError::System {
+                    t,
+                    source: super::SystemError("singular constraint projection".into()),
+                });
+            }
             for i in 0..n {
-                let d = Vector3::new(self.rhs[7 * i], self.rhs[7 * i + 1], self.rhs[7 * i + 2]);
                 if sweep < 2 {
-                    s.x[i] += d;
+                    s.x[i] += self.f[i];
                 } else {
-                    s.v[i] += d;
+                    s.v[i] += self.f[i];
                 }
             }
         }
