@@ -775,27 +775,35 @@ fn targets(r: &Report) -> Vec<Target> {
             "error in the θ_out − θ_in amplitude",
         ),
         equal_error_target(r, 50.0),
+        speed_target(
+            r,
+            "ch5_combined",
+            "chapter-5 combined translation + rotation",
+            20.0,
+            0.01,
+            "error in F_in (relative RMS)",
+        ),
     ];
     t.push(match &r.fmu {
         Some(Ok(f)) => Target {
             what: "FMU fmi2DoStep of 1 ms, default scene, through the FMI API".into(),
-            target: "median ≤ 100 µs".into(),
+            target: FMU_STEP_TARGET.into(),
             measured: format!(
                 "median {:.0} µs CPU (p90 {:.0}, p99 {:.0}, max {:.0} µs); wall: median {:.0} µs (p90 {:.0}, p99 {:.0}, max {:.0} µs)",
                 f.cpu_median_us, f.cpu_p90_us, f.cpu_p99_us, f.cpu_max_us,
                 f.median_us, f.p90_us, f.p99_us, f.max_us
             ),
-            met: Some(f.cpu_median_us <= 100.0),
+            met: Some(f.cpu_median_us <= 50.0 && f.cpu_p99_us <= 500.0),
         },
         Some(Err(e)) => Target {
             what: "FMU fmi2DoStep".into(),
-            target: "median ≤ 100 µs".into(),
+            target: FMU_STEP_TARGET.into(),
             measured: format!("failed: {e}"),
             met: Some(false),
         },
         None => Target {
             what: "FMU fmi2DoStep".into(),
-            target: "median ≤ 100 µs".into(),
+            target: FMU_STEP_TARGET.into(),
             measured: "not run".into(),
             met: None,
         },
@@ -877,58 +885,89 @@ fn targets(r: &Report) -> Vec<Target> {
             },
         },
     });
-    t.push(match &r.free_wire {
-        Some(f) => {
-            let best = f
-                .rows
-                .iter()
-                .filter(|x| x.role.starts_with("sweep") && x.run.completed())
-                .filter(|x| x.err_given.is_some_and(|e| e <= 1e-3))
-                .max_by(|a, b| {
-                    a.run
-                        .realtime_factor_cpu()
-                        .total_cmp(&b.run.realtime_factor_cpu())
-                });
-            let conv = f.converged.map_or(String::new(), |c| {
-                format!(
-                    "; our converged tip ({:.4}, {:.4}) m is {:.2} mm from the issue's point",
-                    c.0,
-                    c.1,
-                    distance(c, f.given) * 1e3
-                )
-            });
-            match best {
-                Some(x) => Target {
-                    what: "free steel wire under gravity, 1 s".into(),
-                    target: "tip within 1 mm of (0.7145, −0.3402) m at ≥ 10× real time".into(),
-                    measured: format!(
-                        "{}× real time in CPU time ({}× wall) at {:.2} mm ({} elements, {} rtol {:.0e}, {}){conv}",
-                        fmt_g(x.run.realtime_factor_cpu()),
-                        fmt_g(x.run.realtime_factor()),
-                        x.err_given.unwrap() * 1e3,
-                        x.run.elements,
-                        x.method,
-                        x.rtol,
-                        x.role.trim_start_matches("sweep").trim_start_matches(": ")
-                    ),
-                    met: Some(x.run.realtime_factor_cpu() >= 10.0),
-                },
-                None => Target {
-                    what: "free steel wire under gravity, 1 s".into(),
-                    target: "tip within 1 mm at ≥ 10× real time".into(),
-                    measured: format!("no run within 1 mm{conv}"),
-                    met: Some(false),
-                },
-            }
-        }
-        None => Target {
-            what: "free steel wire under gravity".into(),
-            target: "tip within 1 mm at ≥ 10× real time".into(),
+    t.push(free_wire_target(
+        r.free_wire.as_ref(),
+        10.0,
+        1e-3,
+        "of (0.7145, −0.3402) m",
+        |x| x.err_given,
+    ));
+    t.push(free_wire_target(
+        r.free_wire.as_ref(),
+        50.0,
+        1e-4,
+        "of our converged tip",
+        |x| x.err_ours,
+    ));
+    t
+}
+
+/// The text of the FMU's 1 ms `fmi2DoStep` target.
+const FMU_STEP_TARGET: &str = "median ≤ 50 µs, p99 ≤ 500 µs";
+
+/// The free wire's target: the fastest implicit sweep run whose tip (by `err`, [m]) is within
+/// `tol` m of the point `against` names, at ≥ `factor`× real time.
+fn free_wire_target(
+    f: Option<&FreeWireResult>,
+    factor: f64,
+    tol: f64,
+    against: &str,
+    err: fn(&FreeWireRow) -> Option<f64>,
+) -> Target {
+    let what = "free steel wire under gravity, 1 s".to_string();
+    let target = format!(
+        "tip within {} mm {against} at ≥ {factor}× real time",
+        tol * 1e3
+    );
+    let Some(f) = f else {
+        return Target {
+            what,
+            target,
             measured: "not run".into(),
             met: None,
-        },
+        };
+    };
+    let best = f
+        .rows
+        .iter()
+        .filter(|x| x.role.starts_with("sweep") && x.run.completed())
+        .filter(|x| err(x).is_some_and(|e| e <= tol))
+        .max_by(|a, b| {
+            a.run
+                .realtime_factor_cpu()
+                .total_cmp(&b.run.realtime_factor_cpu())
+        });
+    let conv = f.converged.map_or(String::new(), |c| {
+        format!(
+            "; our converged tip ({:.4}, {:.4}) m is {:.2} mm from the issue's point",
+            c.0,
+            c.1,
+            distance(c, f.given) * 1e3
+        )
     });
-    t
+    match best {
+        Some(x) => Target {
+            what,
+            target,
+            measured: format!(
+                "{}× real time in CPU time ({}× wall) at {:.2} mm ({} elements, {} rtol {:.0e}, {}){conv}",
+                fmt_g(x.run.realtime_factor_cpu()),
+                fmt_g(x.run.realtime_factor()),
+                err(x).unwrap_or(f64::NAN) * 1e3,
+                x.run.elements,
+                x.method,
+                x.rtol,
+                x.role.trim_start_matches("sweep").trim_start_matches(": ")
+            ),
+            met: Some(x.run.realtime_factor_cpu() >= factor),
+        },
+        None => Target {
+            what,
+            target,
+            measured: format!("no run within {} mm{conv}", tol * 1e3),
+            met: Some(false),
+        },
+    }
 }
 
 fn write_outputs(report: &Report, dir: &Path) -> Result<(), String> {
