@@ -15,7 +15,7 @@
 #   STRESS_RESUME=1    keep the results file and skip the seeds already in it
 #   STRESS_RESULTS     results file (default $CARGO_TARGET_DIR/stress/results.jsonl)
 #   STRESS_REPORT      report (default docs/stress.md)
-#   STRESS_CASES_DIR   where the scene files of failed seeds are copied (default $TARGET/stress/cases)
+#   STRESS_CASES_DIR   where the scene files of the seeds that did not complete are copied (default $TARGET/stress/cases)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -6,7 +6,7 @@
 //! lines tell how far a run that was killed had got. Also writes the Markdown report.
 //!
 //! Environment: `STRESS_JOBS` (parallel children; default 1, 2 when `CI` is set),
-//! `STRESS_CASES_DIR` (copy the scene file of every failed seed there). Times in seconds.
+//! `STRESS_CASES_DIR` (copy the scene file of every seed that did not complete there). Times in seconds.
 
 use super::generator::{self, Form};
 use super::master::{self, Outcome, RunResult};
@@ -286,7 +286,7 @@ pub fn run_jobs(
                     }
                 );
                 if let (Job::Seed { seed, .. }, true, Some(dir)) =
-                    (job, r.outcome.is_failure(), &cases_dir)
+                    (job, r.outcome != Outcome::Completed, &cases_dir)
                 {
                     let _ = std::fs::create_dir_all(dir);
                     let from = scene_dir.join(format!("seed_{seed}.json"));
