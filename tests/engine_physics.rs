@@ -9,7 +9,7 @@ use instrument_in_tube::linalg::BlockTridiagonal;
 use instrument_in_tube::math::exp_so3;
 use instrument_in_tube::model::beam::{element_loads, ElementProps};
 use instrument_in_tube::model::WireModel;
-use instrument_in_tube::scene::{ContactPointsSpec, Scene, ValidatedScene};
+use instrument_in_tube::scene::{ContactPointsSpec, MassLumping, Scene, ValidatedScene};
 use nalgebra::{SVector, Vector3};
 use std::path::Path;
 
@@ -599,4 +599,36 @@ fn line_search_stage_solver_agrees_with_the_trust_region_solver_and_fails_less()
     );
     assert!(e_f < 2e-3 && e_m < 2e-2, "F_in {e_f:e}, M_in {e_m:e}");
     assert!(fail_ls < fail_tr, "{fail_ls} vs {fail_tr}");
+}
+
+/// Guards the HRZ lumping (`wire.mass_lumping`, default `hrz`): each element adds ρA·l₀³/78 about
+/// both bending axes at each of its end nodes, nothing about the wire's axis and nothing to the
+/// translational mass; `nodal` keeps the section's inertia alone. On the rotation scene's 47 mm
+/// elements of a 0.5 mm wire the added inertia is three orders of magnitude above the section's.
+#[test]
+fn hrz_lumping_adds_the_centerline_rotary_inertia_about_the_bending_axes_only() {
+    let hrz = scene("ch4_rotation.json");
+    assert_eq!(hrz.wire.mass_lumping, MassLumping::Hrz, "the default");
+    let mut nodal = hrz.clone();
+    nodal.wire.mass_lumping = MassLumping::Nodal;
+    let (vh, vn) = (valid(&hrz), valid(&nodal));
+    let (mh, mn) = (WireModel::from_scene(&vh), WireModel::from_scene(&vn));
+    let l = &vh.wire.element_lengths;
+    let n_el = l.len();
+    for i in 0..n_el {
+        // Free node i is node i + 1: the distal end of element i and, but for the tip, the
+        // proximal end of element i + 1.
+        let ends = l[i].powi(3) + if i + 1 < n_el { l[i + 1].powi(3) } else { 0.0 };
+        let extra = vh.wire.rho_a * ends / 78.0;
+        let (jh, jn) = (mh.inertia(i), mn.inertia(i));
+        assert_eq!(mh.mass(i), mn.mass(i), "node {i}: translational mass");
+        assert_eq!(jh.x, jn.x, "node {i}: inertia about the wire's axis");
+        for (h, n) in [(jh.y, jn.y), (jh.z, jn.z)] {
+            approx::assert_relative_eq!(h - n, extra, max_relative = 1e-12);
+            assert!(
+                h > 1000.0 * n,
+                "node {i}: {h:e} against the section's {n:e}"
+            );
+        }
+    }
 }
