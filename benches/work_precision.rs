@@ -787,23 +787,23 @@ fn targets(r: &Report) -> Vec<Target> {
     t.push(match &r.fmu {
         Some(Ok(f)) => Target {
             what: "FMU fmi2DoStep of 1 ms, default scene, through the FMI API".into(),
-            target: FMU_STEP_TARGET.into(),
+            target: fmu_step_target(),
             measured: format!(
                 "median {:.0} µs CPU (p90 {:.0}, p99 {:.0}, max {:.0} µs); wall: median {:.0} µs (p90 {:.0}, p99 {:.0}, max {:.0} µs)",
                 f.cpu_median_us, f.cpu_p90_us, f.cpu_p99_us, f.cpu_max_us,
                 f.median_us, f.p90_us, f.p99_us, f.max_us
             ),
-            met: Some(f.cpu_median_us <= 50.0 && f.cpu_p99_us <= 500.0),
+            met: Some(f.cpu_median_us <= FMU_STEP_MEDIAN_US && f.cpu_p99_us <= FMU_STEP_P99_US),
         },
         Some(Err(e)) => Target {
             what: "FMU fmi2DoStep".into(),
-            target: FMU_STEP_TARGET.into(),
+            target: fmu_step_target(),
             measured: format!("failed: {e}"),
             met: Some(false),
         },
         None => Target {
             what: "FMU fmi2DoStep".into(),
-            target: FMU_STEP_TARGET.into(),
+            target: fmu_step_target(),
             measured: "not run".into(),
             met: None,
         },
@@ -902,10 +902,16 @@ fn targets(r: &Report) -> Vec<Target> {
     t
 }
 
-/// The text of the FMU's 1 ms `fmi2DoStep` target.
-const FMU_STEP_TARGET: &str = "median ≤ 50 µs, p99 ≤ 500 µs";
+/// The FMU's 1 ms `fmi2DoStep` target: CPU median and 99th percentile \[µs\].
+const FMU_STEP_MEDIAN_US: f64 = 50.0;
+const FMU_STEP_P99_US: f64 = 500.0;
 
-/// The free wire's target: the fastest implicit sweep run whose tip (by `err`, [m]) is within
+/// The text of [`FMU_STEP_MEDIAN_US`] and [`FMU_STEP_P99_US`].
+fn fmu_step_target() -> String {
+    format!("median ≤ {FMU_STEP_MEDIAN_US} µs, p99 ≤ {FMU_STEP_P99_US} µs")
+}
+
+/// The free wire's target: the fastest completed sweep run whose tip (by `err`, [m]) is within
 /// `tol` m of the point `against` names, at ≥ `factor`× real time.
 fn free_wire_target(
     f: Option<&FreeWireResult>,

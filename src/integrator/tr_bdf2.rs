@@ -412,23 +412,21 @@ impl TrBdf2 {
             .map_err(|e| IntegrationError::System { t, source: e })?;
         self.stats.load_evaluations += 1;
         let n = self.n;
+        // The constraints act on the translations only: the rotations are the same either way.
+        for i in 0..n {
+            let js = spatial_inertia(&s.r[i], &sys.inertia(i));
+            let rhs = self.tau[i] - s.w[i].cross(&(js * s.w[i]));
+            self.s1.alpha[i] = js.lu().solve(&rhs).unwrap_or_else(Vector3::zeros);
+        }
         let Some(lengths) = sys.chain_lengths() else {
             for i in 0..n {
                 self.s1.a[i] = self.f[i] / sys.mass(i);
-                let js = spatial_inertia(&s.r[i], &sys.inertia(i));
-                let rhs = self.tau[i] - s.w[i].cross(&(js * s.w[i]));
-                self.s1.alpha[i] = js.lu().solve(&rhs).unwrap_or_else(Vector3::zeros);
             }
             return Ok(p);
         };
         let (xb, vb, ab) = sys.base_motion(t);
         constraints::links(&xb, &s.x, lengths, &mut self.links);
-        // The constraints act on the translations only: the rotations' rows are the
-        // unconstrained ones, the translations' the chain's lumped-mass system.
         for i in 0..n {
-            let js = spatial_inertia(&s.r[i], &sys.inertia(i));
-            let rhs = self.tau[i] - s.w[i].cross(&(js * s.w[i]));
-            self.s1.alpha[i] = js.lu().solve(&rhs).unwrap_or_else(Vector3::zeros);
             self.kkt_g[i] = -constraints::velocity_term(i, &self.links[i], &vb, &ab, &s.v);
         }
         if !constraints::solve_lumped(
