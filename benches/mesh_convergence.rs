@@ -383,7 +383,7 @@ fn main() {
         base.inputs.duration = case.duration;
         base.solver.method = MethodSpec::Implicit;
         base.solver.rtol = opts.rtol;
-        (base.solver.atol_position, base.solver.atol_velocity) = ATOL;
+        (base.solver.atol_position, base.solver.atol_velocity) = (Some(ATOL.0), Some(ATOL.1));
         for &rule in &opts.rules {
             let rows = run_rule(&case, &base, rule, &opts, &t0);
             if !rows.is_empty() {

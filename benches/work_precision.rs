@@ -40,7 +40,9 @@ mod report;
 mod runner;
 
 use cases::{Case, Variant, CHECK_ATOL, REFERENCE_ATOL, REFERENCE_TOL, REFINE};
-use instrument_in_tube::scene::{MethodSpec, Scene};
+use instrument_in_tube::scene::{
+    MethodSpec, Scene, ATOL_POSITION_PER_RTOL, ATOL_VELOCITY_PER_RTOL,
+};
 use metrics::{compare, TargetMetric};
 use report::*;
 use runner::{simulate, simulate_from_rest, Run, Status};
@@ -119,10 +121,24 @@ impl Options {
     }
 }
 
+/// `scene` with `method` at `rtol`. Absolute tolerances the scene leaves absent follow rtol as
+/// the engine's defaults do (rtol × [`ATOL_POSITION_PER_RTOL`], rtol × [`ATOL_VELOCITY_PER_RTOL`]),
+/// but no tighter than the reference's [`REFERENCE_ATOL`]: a sweep run more accurate than its
+/// reference measures nothing.
 fn with_solver(scene: &Scene, method: MethodSpec, rtol: f64) -> Scene {
     let mut s = scene.clone();
     s.solver.method = method;
     s.solver.rtol = rtol;
+    s.solver.atol_position = Some(
+        s.solver
+            .atol_position
+            .unwrap_or((rtol * ATOL_POSITION_PER_RTOL).max(REFERENCE_ATOL.0)),
+    );
+    s.solver.atol_velocity = Some(
+        s.solver
+            .atol_velocity
+            .unwrap_or((rtol * ATOL_VELOCITY_PER_RTOL).max(REFERENCE_ATOL.1)),
+    );
     s
 }
 
@@ -130,8 +146,8 @@ fn with_solver(scene: &Scene, method: MethodSpec, rtol: f64) -> Scene {
 /// (position [m], velocity [m/s]).
 fn with_reference(scene: &Scene, atol: (f64, f64)) -> Scene {
     let mut s = with_solver(scene, MethodSpec::Implicit, REFERENCE_TOL);
-    s.solver.atol_position = atol.0;
-    s.solver.atol_velocity = atol.1;
+    s.solver.atol_position = Some(atol.0);
+    s.solver.atol_velocity = Some(atol.1);
     s
 }
 
@@ -422,11 +438,13 @@ fn run_free_wire(opts: &Options, t0: &Instant) -> FreeWireResult {
     let mut push = |method: MethodSpec, role: &'static str, n: usize, tol: f64, budget: f64| {
         let mut scene = mesh(n, method, tol);
         if role == "reference" {
-            (scene.solver.atol_position, scene.solver.atol_velocity) = REFERENCE_ATOL;
+            (scene.solver.atol_position, scene.solver.atol_velocity) =
+                (Some(REFERENCE_ATOL.0), Some(REFERENCE_ATOL.1));
         }
         if role == RIGID_ROLE {
             scene.wire.axially_rigid = true;
-            (scene.solver.atol_position, scene.solver.atol_velocity) = RIGID_ATOL;
+            (scene.solver.atol_position, scene.solver.atol_velocity) =
+                (Some(RIGID_ATOL.0), Some(RIGID_ATOL.1));
         }
         let run = simulate_from_rest(&scene, duration, dt, budget);
         progress(
@@ -784,52 +802,9 @@ fn targets(r: &Report) -> Vec<Target> {
             "error in F_in (relative RMS)",
         ),
     ];
-    t.push(match &r.fmu {
-        Some(Ok(f)) => Target {
-            what: "FMU fmi2DoStep of 1 ms, default scene, through the FMI API".into(),
-            target: fmu_step_target(),
-            measured: format!(
-                "median {:.0} µs CPU (p90 {:.0}, p99 {:.0}, max {:.0} µs); wall: median {:.0} µs (p90 {:.0}, p99 {:.0}, max {:.0} µs)",
-                f.cpu_median_us, f.cpu_p90_us, f.cpu_p99_us, f.cpu_max_us,
-                f.median_us, f.p90_us, f.p99_us, f.max_us
-            ),
-            met: Some(f.cpu_median_us <= FMU_STEP_MEDIAN_US && f.cpu_p99_us <= FMU_STEP_P99_US),
-        },
-        Some(Err(e)) => Target {
-            what: "FMU fmi2DoStep".into(),
-            target: fmu_step_target(),
-            measured: format!("failed: {e}"),
-            met: Some(false),
-        },
-        None => Target {
-            what: "FMU fmi2DoStep".into(),
-            target: fmu_step_target(),
-            measured: "not run".into(),
-            met: None,
-        },
-    });
-    if let Some(c) = &r.fmu_coarse {
-        let what = "FMU, default scene, dynamic, 10 ms communication steps";
-        let target = "≥ 100× real time at ≤ 1 % F_in error";
-        t.push(match c {
-            Ok(c) => Target {
-                what: what.into(),
-                target: target.into(),
-                measured: format!(
-                    "{}× real time (CPU), F_in error {} % against a run at rtol {:e} on the same input path",
-                    fmt_g(c.realtime_cpu),
-                    fmt_g(100.0 * c.f_in_error),
-                    fmu::REFERENCE_TOLERANCES.0
-                ),
-                met: Some(c.realtime_cpu >= 100.0 && c.f_in_error <= 0.01),
-            },
-            Err(e) => Target {
-                what: what.into(),
-                target: target.into(),
-                measured: format!("failed: {e}"),
-                met: Some(false),
-            },
-        });
+    t.push(fmu_step_row(r.fmu.as_deref()));
+    if let Some(runs) = &r.fmu_coarse {
+        t.push(fmu_coarse_row(runs));
     }
     // CPU time per simulated second; for a run stopped by the budget, projected from the part
     // that ran (flagged).
@@ -900,6 +875,101 @@ fn targets(r: &Report) -> Vec<Target> {
         |x| x.err_ours,
     ));
     t
+}
+
+/// The FMU's 1 ms `fmi2DoStep` row: judged on the run with the smallest CPU median among those
+/// within 1 % F_in error.
+fn fmu_step_row(runs: Option<&[Result<fmu::StepTiming, String>]>) -> Target {
+    let what = "FMU fmi2DoStep of 1 ms, default scene, through the FMI API".to_string();
+    let target = format!("{} at ≤ 1 % F_in error", fmu_step_target());
+    let Some(runs) = runs else {
+        return Target {
+            what,
+            target,
+            measured: "not run".into(),
+            met: None,
+        };
+    };
+    let best = runs
+        .iter()
+        .flatten()
+        .filter(|f| f.f_in_error <= 0.01)
+        .min_by(|a, b| a.cpu_median_us.total_cmp(&b.cpu_median_us));
+    let default = runs.iter().flatten().find(|f| f.tolerance.is_none());
+    let at_default = match (best, default) {
+        (Some(b), Some(d)) if b.tolerance.is_some() => format!(
+            "; at the scene's rtol 1e-4: median {:.0} µs, p99 {:.0} µs",
+            d.cpu_median_us, d.cpu_p99_us
+        ),
+        _ => String::new(),
+    };
+    match best {
+        Some(f) => Target {
+            what,
+            target,
+            measured: format!(
+                "{}: median {:.0} µs CPU (p90 {:.0}, p99 {:.0}, max {:.0} µs), F_in error {} %; wall: median {:.0} µs (p90 {:.0}, p99 {:.0}, max {:.0} µs){at_default}",
+                report::tolerance_label(f.tolerance),
+                f.cpu_median_us, f.cpu_p90_us, f.cpu_p99_us, f.cpu_max_us,
+                fmt_g(100.0 * f.f_in_error),
+                f.median_us, f.p90_us, f.p99_us, f.max_us
+            ),
+            met: Some(f.cpu_median_us <= FMU_STEP_MEDIAN_US && f.cpu_p99_us <= FMU_STEP_P99_US),
+        },
+        None => Target {
+            what,
+            target,
+            measured: runs
+                .iter()
+                .filter_map(|r| r.as_ref().err())
+                .next()
+                .map_or("no run within 1 % F_in error".into(), |e| format!("failed: {e}")),
+            met: Some(false),
+        },
+    }
+}
+
+/// The FMU's 10 ms row: judged on the fastest run within 1 % F_in error.
+fn fmu_coarse_row(runs: &[Result<fmu::CoarseSteps, String>]) -> Target {
+    let what = "FMU, default scene, dynamic, 10 ms communication steps".to_string();
+    let target = "≥ 100× real time at ≤ 1 % F_in error".to_string();
+    let best = runs
+        .iter()
+        .flatten()
+        .filter(|c| c.f_in_error <= 0.01)
+        .max_by(|a, b| a.realtime_cpu.total_cmp(&b.realtime_cpu));
+    match best {
+        Some(c) => Target {
+            what,
+            target,
+            measured: format!(
+                "{}× real time (CPU) at {}, F_in error {} % against a run at rtol {:e} on the same input path{}",
+                fmt_g(c.realtime_cpu),
+                report::tolerance_label(c.tolerance),
+                fmt_g(100.0 * c.f_in_error),
+                fmu::REFERENCE_TOLERANCES.0,
+                runs.iter()
+                    .flatten()
+                    .find(|d| d.tolerance.is_none() && c.tolerance.is_some())
+                    .map_or(String::new(), |d| format!(
+                        "; at the scene's rtol 1e-4: {}×, {} %",
+                        fmt_g(d.realtime_cpu),
+                        fmt_g(100.0 * d.f_in_error)
+                    ))
+            ),
+            met: Some(c.realtime_cpu >= 100.0),
+        },
+        None => Target {
+            what,
+            target,
+            measured: runs
+                .iter()
+                .filter_map(|r| r.as_ref().err())
+                .next()
+                .map_or("no run within 1 % F_in error".into(), |e| format!("failed: {e}")),
+            met: Some(false),
+        },
+    }
 }
 
 /// The FMU's 1 ms `fmi2DoStep` target: CPU median and 99th percentile \[µs\].
@@ -1014,18 +1084,27 @@ fn main() {
         report.free_wire = Some(run_free_wire(&opts, &t0));
     }
     if opts.selected("fmu") {
-        let r = fmu::time_do_step(if opts.quick { 0.5 } else { 2.0 }, 1e-3);
+        let d = if opts.quick { 0.5 } else { 2.0 };
+        let r = fmu::time_do_step(d, 1e-3, fmu::TOLERANCES);
         eprintln!(
             "[{:7.1} s] fmu doStep: {:?}",
             t0.elapsed().as_secs_f64(),
-            r.as_ref().map(|t| t.median_us)
+            r.iter()
+                .map(|t| t
+                    .as_ref()
+                    .map(|t| (t.tolerance, t.cpu_median_us, t.f_in_error)))
+                .collect::<Vec<_>>()
         );
         report.fmu = Some(r);
-        let r = fmu::coarse_steps(if opts.quick { 0.5 } else { 2.0 }, 1e-2);
+        let r = fmu::coarse_steps(d, 1e-2, fmu::TOLERANCES);
         eprintln!(
             "[{:7.1} s] fmu 10 ms steps: {:?}",
             t0.elapsed().as_secs_f64(),
-            r.as_ref().map(|c| (c.realtime_cpu, c.f_in_error))
+            r.iter()
+                .map(|c| c
+                    .as_ref()
+                    .map(|c| (c.tolerance, c.realtime_cpu, c.f_in_error)))
+                .collect::<Vec<_>>()
         );
         report.fmu_coarse = Some(r);
     }

@@ -173,7 +173,7 @@ fn validated(mu: f64, friction: FrictionSpec, atol_velocity: f64) -> (f64, Solve
     let mut sc = Scene::default_scene();
     sc.contact.mu = mu;
     sc.contact.friction = friction;
-    sc.solver.atol_velocity = atol_velocity;
+    sc.solver.atol_velocity = Some(atol_velocity);
     let v = sc.validate().expect("valid");
     let want = match friction {
         FrictionSpec::Regularised => Friction::Regularised,

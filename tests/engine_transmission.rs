@@ -134,7 +134,7 @@ fn coulomb_friction_holds_a_pushed_wire_that_the_regularised_law_lets_creep() {
         (FrictionSpec::Coulomb, 1e-6),
     ] {
         sc.contact.friction = law;
-        sc.solver.atol_velocity = atol_v;
+        sc.solver.atol_velocity = Some(atol_v);
         let out = run(&sc, 0.1);
         let (a, b) = (&out[3], &out[6]);
         let dx = b.x_out - a.x_out;
@@ -260,9 +260,8 @@ fn energy_drift(axially_rigid: bool, tol: f64) -> (f64, f64, u64) {
         start_time: 0.0,
     };
     sc.inputs.duration = 1.0;
+    // The absolute tolerances follow rtol (rtol × 1 mm, rtol × 0.1 m/s).
     sc.solver.rtol = tol;
-    sc.solver.atol_position = tol * 1e-3;
-    sc.solver.atol_velocity = tol * 1e-1;
     let v = sc.validate().unwrap();
     let mut sim = Simulation::new(&v).unwrap();
     let nodes0 = sim.nodes().clone();

@@ -88,6 +88,8 @@ fn broad_phase_reproduces_the_full_search_on_a_bezier_tube() {
     let mut on = scene("ch2_fine_manipulation_bezier.json");
     on.fidelity.broad_phase = Switch::On;
     on.solver.rtol = 1e-6;
+    // The absolute tolerances of the default rtol: the nudges below move rtol alone.
+    (on.solver.atol_position, on.solver.atol_velocity) = (Some(1e-7), Some(1e-5));
     let mut off = on.clone();
     off.fidelity.broad_phase = Switch::Off;
     let (a, sa) = run(&on, 0.5, 0.01);

@@ -324,8 +324,9 @@ fn defaults_are_applied() {
     // solver
     assert_eq!(s.solver.method, Method::Implicit);
     assert_eq!(s.solver.rtol, 1e-4);
-    assert_eq!(s.solver.atol_position, 1e-7);
-    assert_eq!(s.solver.atol_velocity, 1e-5);
+    // rtol × the nominal length and speed (1 mm, 0.1 m/s), to rounding.
+    assert!((s.solver.atol_position - 1e-7).abs() < 1e-21);
+    assert!((s.solver.atol_velocity - 1e-5).abs() < 1e-19);
     assert_eq!(s.solver.initial_step, 1e-5);
     assert_eq!(s.solver.min_step, 1e-12);
     assert_eq!(s.solver.max_step, 1e-2);
@@ -1129,6 +1130,30 @@ fn rtol_must_be_between_zero_and_one() {
             &["0 < rtol < 1", &format!("got {bad}")],
         );
     }
+}
+
+/// Guards the absolute tolerances' defaults: absent, they follow rtol (rtol × 1 mm and
+/// rtol × 0.1 m/s, so that the FMI master's one tolerance sets the whole error test); given,
+/// they stay as given whatever rtol is.
+#[test]
+fn absent_absolute_tolerances_follow_rtol_and_given_ones_stay() {
+    let mut v = base_json();
+    set(&mut v, "/solver/rtol", json!(1e-2));
+    let s = ok(&v).solver;
+    assert!(
+        (s.atol_position - 1e-5).abs() < 1e-19,
+        "{}",
+        s.atol_position
+    );
+    assert!(
+        (s.atol_velocity - 1e-3).abs() < 1e-17,
+        "{}",
+        s.atol_velocity
+    );
+    set(&mut v, "/solver/atol_position", json!(2e-7));
+    set(&mut v, "/solver/atol_velocity", json!(3e-5));
+    let s = ok(&v).solver;
+    assert_eq!((s.atol_position, s.atol_velocity), (2e-7, 3e-5));
 }
 
 #[test]

@@ -83,8 +83,8 @@ pub fn full_model(s: &mut Scene) {
 /// quasi-static step is set by the absolute position test, h²·ẍ_in/2 ≤ atol, so rtol alone
 /// does not move it).
 fn loose_atol(s: &mut Scene) {
-    s.solver.atol_position = 1e-5;
-    s.solver.atol_velocity = 1e-3;
+    s.solver.atol_position = Some(1e-5);
+    s.solver.atol_velocity = Some(1e-3);
 }
 
 /// The dynamic model (fidelity `quasi_static` off).

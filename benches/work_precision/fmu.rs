@@ -9,6 +9,9 @@
 //!
 //! [`coarse_steps`]: the same scene in 10 ms communication steps with the input derivatives set,
 //! its speed and its F_in error against a run at a tight tolerance on the same input path.
+//!
+//! Both run at several tolerances passed as a master does, through `fmi2SetupExperiment` (it
+//! sets rtol; the absolute tolerances follow it), each with its F_in error against a tight run.
 
 use super::runner::thread_cpu_seconds;
 use fmi_sys::fmi2::*;
@@ -41,6 +44,11 @@ pub struct StepTiming {
     pub cpu_mean_us: f64,
     /// F_in at the end [N] (a sanity value: a few newtons with the spring).
     pub f_in_end: f64,
+    /// The tolerance passed to `fmi2SetupExperiment` (None: the scene's rtol 1e-4).
+    pub tolerance: Option<f64>,
+    /// F_in error (relative RMS over the communication points) against the same input path at
+    /// [`REFERENCE_TOLERANCES`].
+    pub f_in_error: f64,
 }
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
@@ -55,6 +63,9 @@ struct Drive<'a> {
     h: f64,
     /// A scene file (an absolute path); None: the default scene.
     scene_file: Option<&'a str>,
+    /// The tolerance `fmi2SetupExperiment` passes (it sets rtol, and the absolute tolerances
+    /// follow it); None: no tolerance defined (the scene's own).
+    tolerance: Option<f64>,
     /// Set the sine's first and second derivatives with every value
     /// (`fmi2SetRealInputDerivatives`, input_interpolation `hold`), so that the input path is the
     /// same piecewise quadratic whatever the FMU's tolerance; otherwise `extrapolate` the values.
@@ -106,7 +117,14 @@ fn drive(d: Drive<'_>) -> Result<Record, String> {
             return Err("fmi2Instantiate returned NULL".into());
         }
         ok(
-            fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, d.duration),
+            fmi2SetupExperiment(
+                c,
+                i32::from(d.tolerance.is_some()),
+                d.tolerance.unwrap_or(0.0),
+                0.0,
+                1,
+                d.duration,
+            ),
             "fmi2SetupExperiment",
         )?;
         if !d.derivatives {
@@ -170,37 +188,84 @@ fn drive(d: Drive<'_>) -> Result<Record, String> {
     }
 }
 
-/// Runs `duration` seconds of the default scene in steps of `h` through the FMI API.
-pub fn time_do_step(duration: f64, h: f64) -> Result<StepTiming, String> {
-    let rec = drive(Drive {
-        duration,
-        h,
-        scene_file: None,
-        derivatives: false,
-    })?;
-    let (mut times, mut cpu) = (rec.wall_us, rec.cpu_us);
-    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-    let (mean_us, cpu_mean_us) = (mean(&times), mean(&cpu));
-    times.sort_by(f64::total_cmp);
-    cpu.sort_by(f64::total_cmp);
-    Ok(StepTiming {
-        steps: times.len(),
-        h,
-        duration,
-        init_wall: rec.init_wall,
-        median_us: percentile(&times, 0.5),
-        p90_us: percentile(&times, 0.9),
-        p99_us: percentile(&times, 0.99),
-        max_us: *times.last().unwrap(),
-        mean_us,
-        cpu_median_us: percentile(&cpu, 0.5),
-        cpu_p90_us: percentile(&cpu, 0.9),
-        cpu_p99_us: percentile(&cpu, 0.99),
-        cpu_max_us: *cpu.last().unwrap(),
-        cpu_mean_us,
-        f_in_end: rec.f_in.last().copied().unwrap_or(0.0),
-    })
+/// Runs `duration` seconds of the default scene in steps of `h` through the FMI API at each of
+/// `tolerances` (each run's F_in against one run at [`REFERENCE_TOLERANCES`] on the same
+/// extrapolated input path).
+pub fn time_do_step(
+    duration: f64,
+    h: f64,
+    tolerances: &[Option<f64>],
+) -> Vec<Result<StepTiming, String>> {
+    let drive_at = |tolerance, scene_file: Option<&str>| {
+        drive(Drive {
+            duration,
+            h,
+            scene_file,
+            tolerance,
+            derivatives: false,
+        })
+    };
+    let reference = reference_scene().and_then(|path| drive_at(None, Some(&path)));
+    tolerances
+        .iter()
+        .map(|&tolerance| {
+            let rec = drive_at(tolerance, None)?;
+            let reference = reference.as_ref().map_err(|e| format!("reference: {e}"))?;
+            let f_in_error = relative_rms(&rec.f_in, &reference.f_in);
+            let (mut times, mut cpu) = (rec.wall_us, rec.cpu_us);
+            let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+            let (mean_us, cpu_mean_us) = (mean(&times), mean(&cpu));
+            times.sort_by(f64::total_cmp);
+            cpu.sort_by(f64::total_cmp);
+            Ok(StepTiming {
+                steps: times.len(),
+                h,
+                duration,
+                init_wall: rec.init_wall,
+                median_us: percentile(&times, 0.5),
+                p90_us: percentile(&times, 0.9),
+                p99_us: percentile(&times, 0.99),
+                max_us: *times.last().unwrap(),
+                mean_us,
+                cpu_median_us: percentile(&cpu, 0.5),
+                cpu_p90_us: percentile(&cpu, 0.9),
+                cpu_p99_us: percentile(&cpu, 0.99),
+                cpu_max_us: *cpu.last().unwrap(),
+                cpu_mean_us,
+                f_in_end: rec.f_in.last().copied().unwrap_or(0.0),
+                tolerance,
+                f_in_error,
+            })
+        })
+        .collect()
 }
+
+/// RMS of a − r over RMS of r.
+fn relative_rms(a: &[f64], r: &[f64]) -> f64 {
+    let sq = |v: &mut dyn Iterator<Item = f64>| v.map(|x| x * x).sum::<f64>();
+    let num = sq(&mut a.iter().zip(r).map(|(x, y)| x - y));
+    let den = sq(&mut r.iter().copied());
+    (num / den).sqrt()
+}
+
+/// The default scene at [`REFERENCE_TOLERANCES`], written to a file in the temporary directory;
+/// its path.
+fn reference_scene() -> Result<String, String> {
+    let mut scene = instrument_in_tube::scene::Scene::default_scene();
+    let (rtol, atol_x, atol_v) = REFERENCE_TOLERANCES;
+    scene.solver.rtol = rtol;
+    scene.solver.atol_position = Some(atol_x);
+    scene.solver.atol_velocity = Some(atol_v);
+    let path = std::env::temp_dir().join("work_precision_fmu_reference_scene.json");
+    let json = serde_json::to_string(&scene).map_err(|e| e.to_string())?;
+    std::fs::write(&path, json).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(path.to_string_lossy().into_owned())
+}
+
+/// The tolerances the FMU runs are timed at, as a master passes them to `fmi2SetupExperiment`:
+/// none (the scene's rtol 1e-4, the modelDescription's default experiment), 1e-3 and 1e-2. The
+/// targets are judged on the fastest run within their error bound.
+pub const TOLERANCES: &[Option<f64>] = &[None, Some(1e-3), Some(1e-2)];
 
 /// The tolerances (rtol, atol_position [m], atol_velocity [m/s]) of the converged run
 /// [`coarse_steps`] compares against (the default scene's are 1e-4, 1e-7, 1e-5).
@@ -211,6 +276,8 @@ pub const REFERENCE_TOLERANCES: (f64, f64, f64) = (1e-8, 1e-10, 1e-8);
 pub struct CoarseSteps {
     pub h: f64,
     pub duration: f64,
+    /// The tolerance passed to `fmi2SetupExperiment` (None: the scene's rtol 1e-4).
+    pub tolerance: Option<f64>,
     /// CPU time of all `fmi2DoStep` calls [s].
     pub cpu: f64,
     /// Simulated time over that CPU time.
@@ -221,40 +288,41 @@ pub struct CoarseSteps {
     pub reference_cpu: f64,
 }
 
-/// `duration` seconds of the default scene in communication steps of `h`, dynamic (as
-/// `quasi_static = auto` runs without a declared input bandwidth), the sine's derivatives set
-/// with every value; its F_in against the same run at [`REFERENCE_TOLERANCES`] (the default
+/// `duration` seconds of the default scene in communication steps of `h` at each of
+/// `tolerances`, dynamic (as `quasi_static = auto` runs without a declared input bandwidth), the
+/// sine's derivatives set with every value; its F_in against the same run at [`REFERENCE_TOLERANCES`] (the default
 /// scene with those tolerances, from a scene file in the temporary directory), which sees the
 /// same piecewise-quadratic input path, so that the difference is the integration error alone.
-pub fn coarse_steps(duration: f64, h: f64) -> Result<CoarseSteps, String> {
-    let mut scene = instrument_in_tube::scene::Scene::default_scene();
-    let (rtol, atol_x, atol_v) = REFERENCE_TOLERANCES;
-    scene.solver.rtol = rtol;
-    scene.solver.atol_position = atol_x;
-    scene.solver.atol_velocity = atol_v;
-    let path = std::env::temp_dir().join("work_precision_fmu_reference_scene.json");
-    let json = serde_json::to_string(&scene).map_err(|e| e.to_string())?;
-    std::fs::write(&path, json).map_err(|e| format!("{}: {e}", path.display()))?;
-    let path = path.to_string_lossy().into_owned();
-    let run = |scene_file| {
+pub fn coarse_steps(
+    duration: f64,
+    h: f64,
+    tolerances: &[Option<f64>],
+) -> Vec<Result<CoarseSteps, String>> {
+    let run = |tolerance, scene_file: Option<&str>| {
         drive(Drive {
             duration,
             h,
             scene_file,
+            tolerance,
             derivatives: true,
         })
     };
-    let (a, r) = (run(None)?, run(Some(&path))?);
-    let sq = |v: &mut dyn Iterator<Item = f64>| v.map(|x| x * x).sum::<f64>();
-    let num = sq(&mut a.f_in.iter().zip(&r.f_in).map(|(x, y)| x - y));
-    let den = sq(&mut r.f_in.iter().copied());
-    let cpu = a.cpu_us.iter().sum::<f64>() * 1e-6;
-    Ok(CoarseSteps {
-        h,
-        duration,
-        cpu,
-        realtime_cpu: duration / cpu,
-        f_in_error: (num / den).sqrt(),
-        reference_cpu: r.cpu_us.iter().sum::<f64>() * 1e-6,
-    })
+    let reference = reference_scene().and_then(|path| run(None, Some(&path)));
+    tolerances
+        .iter()
+        .map(|&tolerance| {
+            let a = run(tolerance, None)?;
+            let r = reference.as_ref().map_err(|e| format!("reference: {e}"))?;
+            let cpu = a.cpu_us.iter().sum::<f64>() * 1e-6;
+            Ok(CoarseSteps {
+                h,
+                duration,
+                tolerance,
+                cpu,
+                realtime_cpu: duration / cpu,
+                f_in_error: relative_rms(&a.f_in, &r.f_in),
+                reference_cpu: r.cpu_us.iter().sum::<f64>() * 1e-6,
+            })
+        })
+        .collect()
 }

@@ -161,8 +161,10 @@ pub struct Report {
     pub machine: Machine,
     pub scenes: Vec<SceneResult>,
     pub free_wire: Option<FreeWireResult>,
-    pub fmu: Option<Result<super::fmu::StepTiming, String>>,
-    pub fmu_coarse: Option<Result<super::fmu::CoarseSteps, String>>,
+    /// One run per tolerance of [`super::fmu::TOLERANCES`].
+    pub fmu: Option<Vec<Result<super::fmu::StepTiming, String>>>,
+    /// One run per tolerance of [`super::fmu::TOLERANCES`].
+    pub fmu_coarse: Option<Vec<Result<super::fmu::CoarseSteps, String>>>,
     pub scaling: Vec<ScalingRow>,
     pub scaling_duration: f64,
     pub reductions: Vec<super::reductions::ReductionRow>,
@@ -407,54 +409,92 @@ fn free_wire_markdown(out: &mut String, f: &FreeWireResult) {
     let _ = writeln!(out);
 }
 
-fn fmu_markdown(out: &mut String, r: &Result<super::fmu::StepTiming, String>) {
-    let _ = writeln!(out, "### FMU: cost of one `fmi2DoStep`\n");
-    match r {
-        Ok(t) => {
-            let _ = writeln!(
-                out,
-                "Default scene through the FMI 2.0 API (the exported `fmi2*` functions called in-process, as a master does), x_in = 20 mm·sin(2π·1 Hz·t), {} steps of {} ms ({} s); initialisation (instantiate … exit initialisation mode, incl. the static equilibrium) {} s.\n",
-                t.steps,
-                t.h * 1e3,
-                t.duration,
-                fmt_g(t.init_wall)
-            );
-            let _ = writeln!(
-                out,
-                "| per call | median [µs] | p90 [µs] | p99 [µs] | max [µs] | mean [µs] |\n|---|---:|---:|---:|---:|---:|\n| wall | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} |\n| CPU | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} |\n",
-                t.median_us, t.p90_us, t.p99_us, t.max_us, t.mean_us,
-                t.cpu_median_us, t.cpu_p90_us, t.cpu_p99_us, t.cpu_max_us, t.cpu_mean_us
-            );
-            let _ = writeln!(out, "F_in after the last step: {:.3} N.\n", t.f_in_end);
-        }
-        Err(e) => {
-            let _ = writeln!(out, "failed: {e}\n");
-        }
-    }
+/// "tolerance 1e-2" or "the scene's rtol 1e-4 (no tolerance defined)".
+pub fn tolerance_label(t: Option<f64>) -> String {
+    t.map_or("the scene's rtol 1e-4 (no tolerance defined)".into(), |t| {
+        format!("tolerance {t:.0e}")
+    })
 }
 
-fn fmu_coarse_markdown(out: &mut String, r: &Result<super::fmu::CoarseSteps, String>) {
-    let _ = writeln!(out, "### FMU: 10 ms communication steps\n");
-    match r {
-        Ok(c) => {
-            let _ = writeln!(
-                out,
-                "Default scene, dynamic (`quasi_static = auto` without a declared input bandwidth), x_in = 20 mm·sin(2π·1 Hz·t) with its first and second derivatives set at every communication point (`fmi2SetRealInputDerivatives`), {} s in steps of {} ms: {} s CPU in `fmi2DoStep`, **{}× real time**; F_in error (relative RMS over the communication points) against the same input path at rtol {:e}, atol {:e} m and {:e} m/s ({} s CPU): **{} %**.\n",
-                c.duration,
-                c.h * 1e3,
-                fmt_g(c.cpu),
-                fmt_g(c.realtime_cpu),
-                super::fmu::REFERENCE_TOLERANCES.0,
-                super::fmu::REFERENCE_TOLERANCES.1,
-                super::fmu::REFERENCE_TOLERANCES.2,
-                fmt_g(c.reference_cpu),
-                fmt_g(100.0 * c.f_in_error)
-            );
-        }
-        Err(e) => {
+fn fmu_markdown(out: &mut String, runs: &[Result<super::fmu::StepTiming, String>]) {
+    let _ = writeln!(out, "### FMU: cost of one `fmi2DoStep`\n");
+    let Some(t) = runs.iter().flatten().next() else {
+        for e in runs.iter().filter_map(|r| r.as_ref().err()) {
             let _ = writeln!(out, "failed: {e}\n");
         }
+        return;
+    };
+    let _ = writeln!(
+        out,
+        "Default scene through the FMI 2.0 API (the exported `fmi2*` functions called in-process, as a master does), x_in = 20 mm·sin(2π·1 Hz·t) without derivatives (`input_interpolation = extrapolate`), {} steps of {} ms ({} s), at each tolerance a master may pass to `fmi2SetupExperiment` (it sets rtol; the absolute tolerances follow it); initialisation (instantiate … exit initialisation mode, incl. the static equilibrium) {} s. F_in error: relative RMS over the communication points against the same input path at rtol {:e}, atol {:e} m and {:e} m/s.\n",
+        t.steps,
+        t.h * 1e3,
+        t.duration,
+        fmt_g(t.init_wall),
+        super::fmu::REFERENCE_TOLERANCES.0,
+        super::fmu::REFERENCE_TOLERANCES.1,
+        super::fmu::REFERENCE_TOLERANCES.2,
+    );
+    let _ = writeln!(
+        out,
+        "| tolerance | per call | median [µs] | p90 [µs] | p99 [µs] | max [µs] | mean [µs] | F_in error |\n|---|---|---:|---:|---:|---:|---:|---:|"
+    );
+    for r in runs {
+        match r {
+            Ok(t) => {
+                let tol = t
+                    .tolerance
+                    .map_or("– (rtol 1e-4)".into(), |x| format!("{x:.0e}"));
+                let _ = writeln!(
+                    out,
+                    "| {tol} | wall | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} | {} % |\n| {tol} | CPU | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} | |",
+                    t.median_us, t.p90_us, t.p99_us, t.max_us, t.mean_us, fmt_g(100.0 * t.f_in_error),
+                    t.cpu_median_us, t.cpu_p90_us, t.cpu_p99_us, t.cpu_max_us, t.cpu_mean_us
+                );
+            }
+            Err(e) => {
+                let _ = writeln!(out, "| | failed: {e} | | | | | | |");
+            }
+        }
     }
+    let _ = writeln!(out, "\nF_in after the last step: {:.3} N.\n", t.f_in_end);
+}
+
+fn fmu_coarse_markdown(out: &mut String, runs: &[Result<super::fmu::CoarseSteps, String>]) {
+    let _ = writeln!(out, "### FMU: 10 ms communication steps\n");
+    let _ = writeln!(
+        out,
+        "Default scene, dynamic (`quasi_static = auto` without a declared input bandwidth), x_in = 20 mm·sin(2π·1 Hz·t) with its first and second derivatives set at every communication point (`fmi2SetRealInputDerivatives`), in steps of {} ms, at each tolerance a master may pass to `fmi2SetupExperiment`. F_in error: relative RMS over the communication points against the same input path at rtol {:e}, atol {:e} m and {:e} m/s.\n",
+        runs.iter().flatten().next().map_or(f64::NAN, |c| c.h * 1e3),
+        super::fmu::REFERENCE_TOLERANCES.0,
+        super::fmu::REFERENCE_TOLERANCES.1,
+        super::fmu::REFERENCE_TOLERANCES.2,
+    );
+    let _ = writeln!(
+        out,
+        "| tolerance | simulated [s] | CPU in `fmi2DoStep` [s] | real-time factor (CPU) | F_in error | reference CPU [s] |\n|---|---:|---:|---:|---:|---:|"
+    );
+    for r in runs {
+        match r {
+            Ok(c) => {
+                let _ = writeln!(
+                    out,
+                    "| {} | {} | {} | {}× | {} % | {} |",
+                    c.tolerance
+                        .map_or("– (rtol 1e-4)".into(), |x| format!("{x:.0e}")),
+                    c.duration,
+                    fmt_g(c.cpu),
+                    fmt_g(c.realtime_cpu),
+                    fmt_g(100.0 * c.f_in_error),
+                    fmt_g(c.reference_cpu)
+                );
+            }
+            Err(e) => {
+                let _ = writeln!(out, "| failed: {e} | | | | | |");
+            }
+        }
+    }
+    let _ = writeln!(out);
 }
 
 fn scaling_markdown(out: &mut String, rows: &[ScalingRow], duration: f64) {

@@ -315,6 +315,17 @@ pub struct FidelitySpec {
     pub quasi_static: Switch,
 }
 
+/// The nominal length \[m\] of the absolute position tolerance: an absent
+/// `solver.atol_position` is rtol × this, so that one tolerance (the scene's rtol, or the FMI
+/// master's `fmi2SetupExperiment` tolerance) sets the whole error test, as an FMI tolerance is
+/// read against a variable's nominal value. 1 mm is the scale of the tube's clearance; at the
+/// default rtol 1e-4 it gives 0.1 µm.
+pub const ATOL_POSITION_PER_RTOL: f64 = 1e-3;
+
+/// The nominal speed \[m/s\] of the absolute velocity tolerance (see [`ATOL_POSITION_PER_RTOL`]):
+/// an absent `solver.atol_velocity` is rtol × this, 1e-5 m/s at the default rtol.
+pub const ATOL_VELOCITY_PER_RTOL: f64 = 0.1;
+
 /// Integrator settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -323,10 +334,14 @@ pub struct SolverSpec {
     pub method: MethodSpec,
     /// Relative tolerance, 0 < rtol < 1. Default 1e-4.
     pub rtol: f64,
-    /// Absolute position tolerance \[m\] > 0. Default 1e-7.
-    pub atol_position: f64,
-    /// Absolute velocity tolerance \[m/s\] > 0. Default 1e-5.
-    pub atol_velocity: f64,
+    /// Absolute position tolerance \[m\] > 0. Default (absent) rtol ×
+    /// [`ATOL_POSITION_PER_RTOL`]: 1e-7 m at the default rtol.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub atol_position: Option<f64>,
+    /// Absolute velocity tolerance \[m/s\] > 0. Default (absent) rtol ×
+    /// [`ATOL_VELOCITY_PER_RTOL`]: 1e-5 m/s at the default rtol.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub atol_velocity: Option<f64>,
     /// First trial step \[s\]. Default 1e-5.
     pub initial_step: f64,
     /// Smallest step \[s\]. Default 1e-12.
@@ -374,13 +389,29 @@ pub enum InitialStateSpec {
     LaidOut,
 }
 
+impl SolverSpec {
+    /// The absolute position tolerance \[m\] this spec asks for: `atol_position`, or rtol ×
+    /// [`ATOL_POSITION_PER_RTOL`] when it is absent.
+    pub fn atol_position_or_default(&self) -> f64 {
+        self.atol_position
+            .unwrap_or(self.rtol * ATOL_POSITION_PER_RTOL)
+    }
+
+    /// The absolute velocity tolerance \[m/s\] this spec asks for: `atol_velocity`, or rtol ×
+    /// [`ATOL_VELOCITY_PER_RTOL`] when it is absent.
+    pub fn atol_velocity_or_default(&self) -> f64 {
+        self.atol_velocity
+            .unwrap_or(self.rtol * ATOL_VELOCITY_PER_RTOL)
+    }
+}
+
 impl Default for SolverSpec {
     fn default() -> Self {
         SolverSpec {
             method: MethodSpec::Implicit,
             rtol: 1e-4,
-            atol_position: 1e-7,
-            atol_velocity: 1e-5,
+            atol_position: None,
+            atol_velocity: None,
             initial_step: 1e-5,
             min_step: 1e-12,
             max_step: 1e-2,

@@ -662,8 +662,8 @@ fn validate_solver(s: &SolverSpec) -> Result<SolverParams> {
             format!("solver.rtol must satisfy 0 < rtol < 1 (got {rtol})"),
         ));
     }
-    let atol_position = positive("solver.atol_position", s.atol_position)?;
-    let atol_velocity = positive("solver.atol_velocity", s.atol_velocity)?;
+    let atol_position = positive("solver.atol_position", s.atol_position_or_default())?;
+    let atol_velocity = positive("solver.atol_velocity", s.atol_velocity_or_default())?;
     let min_step = positive("solver.min_step", s.min_step)?;
     let initial_step = positive("solver.initial_step", s.initial_step)?;
     let max_step = positive("solver.max_step", s.max_step)?;

@@ -532,7 +532,14 @@ pub fn generate(seed: u64, form: Form) -> Case {
     // Solver.
     let explicit = !rigid && n_el <= 12 && rng.chance(0.05);
     let mut rtol = 1e-4;
-    let mut solver = json!({ "method": if explicit { "explicit" } else { "implicit" } });
+    // The absolute tolerances pinned at the defaults of rtol 1e-4 (1e-7 m, 1e-5 m/s), so that
+    // a drawn rtol (the scene's, the master's tolerance or the rtol parameter) changes the
+    // relative test alone, as when the seeds were drawn.
+    let mut solver = json!({
+        "method": if explicit { "explicit" } else { "implicit" },
+        "atol_position": 1e-7,
+        "atol_velocity": 1e-5,
+    });
     if rng.chance(0.2) {
         rtol = rng.log_uniform(1e-6, 1e-2);
         solver["rtol"] = json!(rtol);
