@@ -364,7 +364,7 @@
       <Real unit="m" start="0.1"/>
     </ScalarVariable>
     <!-- index 63 -->
-    <ScalarVariable name="rtol" valueReference="124" description="Relative tolerance of the integrator" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="rtol" valueReference="124" description="Relative tolerance of the integrator; the absolute tolerances the scene leaves absent follow it (rtol x 1 mm, rtol x 0.1 m/s); unset, the master&apos;s fmi2SetupExperiment tolerance sets it" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" start="1e-4"/>
     </ScalarVariable>
     <!-- index 64 -->

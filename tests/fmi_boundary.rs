@@ -535,3 +535,61 @@ fn messages_have_one_prefix_and_no_debug_text() {
         .any(|m| m.starts_with("fmi2Instantiate: resources /")));
     assert_clean(&msgs);
 }
+
+/// Guards the master's tolerance setting the whole error test: `fmi2SetupExperiment`'s tolerance
+/// 1e-2 gives the outputs, bit for bit, of the default scene with rtol 1e-2 and the absolute
+/// tolerances that rtol implies written out (rtol × 1 mm, rtol × 0.1 m/s), and not those of rtol
+/// 1e-2 at the absolute tolerances of the default rtol.
+#[test]
+fn the_masters_tolerance_sets_the_absolute_tolerances_too() {
+    use instrument_in_tube::scene::{Scene, ATOL_POSITION_PER_RTOL, ATOL_VELOCITY_PER_RTOL};
+    let run_with = |tolerance: Option<f64>, scene: Option<&str>| {
+        let c = instantiate("tolerance", GUID);
+        unsafe {
+            assert_eq!(
+                fmi2SetupExperiment(
+                    c,
+                    i32::from(tolerance.is_some()),
+                    tolerance.unwrap_or(0.0),
+                    0.0,
+                    0,
+                    0.0
+                ),
+                fmi2Status_fmi2OK
+            );
+            assert_eq!(fmi2EnterInitializationMode(c), fmi2Status_fmi2OK);
+            if let Some(s) = scene {
+                let s = CString::new(s).unwrap();
+                let (vr, p) = (vars::VR_SCENE_FILE, s.as_ptr());
+                assert_eq!(fmi2SetString(c, &vr, 1, &p), fmi2Status_fmi2OK);
+            }
+            assert_eq!(fmi2ExitInitializationMode(c), fmi2Status_fmi2OK);
+        }
+        let out = run(c, 0, 100, 1e-3);
+        unsafe { fmi2FreeInstance(c) };
+        out
+    };
+    let rtol = 1e-2;
+    let scene_file = |name: &str, atol: (f64, f64)| {
+        let mut s = Scene::default_scene();
+        s.solver.rtol = rtol;
+        (s.solver.atol_position, s.solver.atol_velocity) = (Some(atol.0), Some(atol.1));
+        let path = std::env::temp_dir().join(format!(
+            "fmi_boundary_tolerance_{name}_{}.json",
+            std::process::id()
+        ));
+        std::fs::write(&path, serde_json::to_string(&s).unwrap()).unwrap();
+        path.to_string_lossy().into_owned()
+    };
+    let implied = scene_file(
+        "implied",
+        (rtol * ATOL_POSITION_PER_RTOL, rtol * ATOL_VELOCITY_PER_RTOL),
+    );
+    let fixed = scene_file("fixed", (1e-7, 1e-5));
+    let master = run_with(Some(rtol), None);
+    assert_eq!(master, run_with(None, Some(&implied)));
+    assert_ne!(master, run_with(None, Some(&fixed)));
+    for p in [implied, fixed] {
+        let _ = std::fs::remove_file(p);
+    }
+}

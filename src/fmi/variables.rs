@@ -400,7 +400,7 @@ pub const VARIABLES: &[Variable] = &[
     real("tip_Jz", VR_TIP_JZ, Role::Param(Param::TipJz), "kg.m2", 0.0, "Lumped tip inertia about the section z axis"),
     real("platform_a", VR_PLATFORM_A, Role::Param(Param::PlatformA), "m", 0.1, "Platform dimension a of Eq. 3.2"),
     real("platform_b", VR_PLATFORM_B, Role::Param(Param::PlatformB), "m", 0.1, "Platform dimension b of Eq. 3.2"),
-    real("rtol", VR_RTOL, Role::Param(Param::Rtol), "1", 1.0e-4, "Relative tolerance of the integrator"),
+    real("rtol", VR_RTOL, Role::Param(Param::Rtol), "1", 1.0e-4, "Relative tolerance of the integrator; the absolute tolerances the scene leaves absent follow it (rtol x 1 mm, rtol x 0.1 m/s); unset, the master's fmi2SetupExperiment tolerance sets it"),
     enumeration("quasi_static", VR_QUASI_STATIC, Param::QuasiStatic, &FIDELITY, FIDELITY_AUTO, "Quasi-static mode (no inertia, for inputs far below the lowest natural frequency f1). auto: quasi-static when input_bandwidth > 0 is at most f1/10 and the inertia of input_speed is below 1 % of the tip preload (docs/quasi_static.md), else dynamic; unset, the scene file's fidelity.quasi_static applies"),
     enumeration("planar", VR_PLANAR, Param::Planar, &FIDELITY, FIDELITY_AUTO, "Planar model (3 DOF per node while the motion stays in the tube's plane). auto: on when the scene is planar, 3-D from the first proximal rotation on; on: an error when the scene is not planar"),
     enumeration("broad_phase", VR_BROAD_PHASE, Param::BroadPhase, &FIDELITY, FIDELITY_AUTO, "Contact broad phase (exact). auto = on"),
