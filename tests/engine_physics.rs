@@ -562,6 +562,27 @@ fn static_equilibrium_with_the_tip_beyond_an_exit_that_bends_back() {
     assert!(moved < 1e-6, "not at rest, the tip moved {moved} m");
 }
 
+#[test]
+fn static_equilibrium_with_the_wire_leaving_the_exit_sideways() {
+    // Found by the stress test (seed 254): the last of six 0.149 m elements leaves the exit
+    // sideways, and its tip node settles beside the exit, centimetres outside the bore. Its wall
+    // potential U(x_n) was large there and, scaled by the mouth's weight of its base point's
+    // arc length alone, steep and non-smooth where that base point moved: the static solver's
+    // line searches stopped after 1e-8 of their direction, 500 iterations without convergence,
+    // with sharp ends as with rounded ones. The mouth's rim (ContactLaw::mouth_weight) counts a
+    // point pressed e into the wall as e less deep, so beside the exit it feels no wall.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/stress_cases");
+    let s = Scene::from_file(&dir.join("static_eq_wire_leaves_the_exit_sideways.json"))
+        .expect("scene parses");
+    let mut sim =
+        Simulation::new(&valid(&s)).unwrap_or_else(|e| panic!("static equilibrium failed: {e}"));
+    let tip0 = sim.outputs().unwrap().tip;
+    sim.advance_to(1e-3).expect("integrates");
+    let moved = (sim.outputs().unwrap().tip - tip0).norm();
+    println!("wire leaving the exit sideways: the tip moves {moved:.2e} m in the first ms at rest");
+    assert!(moved < 1e-6, "not at rest, the tip moved {moved} m");
+}
+
 /// The line-search stage solver (lagged friction, exact line search on the incremental
 /// potential) solves the same equations as the trust-region solver: on the chapter-5 combined
 /// motion through the start of the rotation (1.75 s) the two runs agree on F_in and M_in to the

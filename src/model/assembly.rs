@@ -1099,9 +1099,10 @@ impl WireModel {
                 let Some(proj) = tube.centerline.project(&xo, None) else {
                     continue;
                 };
-                // The mouths scale the wall's potential: w(s)·U(x_n).
-                e.contact +=
-                    weight * law.mouth_factor(proj.s) * law.elastic_potential(proj.distance);
+                // The mouths scale the wall's potential: w(s, x_n)·U(x_n).
+                e.contact += weight
+                    * law.mouth_weight(proj.s, proj.distance).0
+                    * law.elastic_potential(proj.distance);
             }
         }
         if let Some(sp) = &self.tip_spring {

@@ -208,34 +208,27 @@ impl ContactLaw {
     /// distance to the nearer tube end; 1 deeper than ℓ_m inside. C¹ in s, so a point crossing an
     /// end (the wire entering the tube while pressed against the wall) meets a load that grows
     /// continuously instead of a jump of k(b − a)(ξ − ½) that no step size resolves.
+    /// This is the weight of a point on the bore ([`ContactLaw::mouth_weight`] at x_n = a).
     #[inline]
     pub fn mouth_factor<T: RealField + Copy>(&self, s: T) -> T {
-        let one = T::one();
-        if self.mouth_length <= 0.0 {
-            return one;
-        }
-        let half: T = c(0.5 * self.tube_length);
-        let d = if s < half {
-            s
-        } else {
-            c::<T>(self.tube_length) - s
-        };
-        if d <= T::zero() {
-            T::zero()
-        } else if d >= c(self.mouth_length) {
-            one
-        } else {
-            let u = d / c::<T>(self.mouth_length);
-            u * u * (c::<T>(3.0) - u * c::<T>(2.0))
-        }
+        self.mouth_weight(s, c(self.a)).0
     }
 
-    /// dw/ds [1/m] of [`ContactLaw::mouth_factor`]: 6u(1 − u)/ℓ_m toward the inside of the tube
-    /// (positive near the entry, negative near the exit), 0 deeper inside and beyond the ends.
+    /// The weight of the wall's potential and load near the mouths, with the rim: (w, ∂w/∂s,
+    /// ∂w/∂x_n) for a point at distance x_n \[m\] from the centerline whose base point is at arc
+    /// length s \[m\]. w = smoothstep(δ/ℓ_m) of the point's depth δ = d − max(0, x_n − a) into
+    /// the tube, d = min(s, L − s): each rounded mouth begins with a 45° chamfer of the bore's
+    /// edge, so that a point pressed e = x_n − a into the wall near an end counts as e less deep.
+    /// A point far outside the bore beside a tube end (a wire leaving the exit sideways) then
+    /// feels no wall at all, instead of the large potential U(x_n) of its distance scaled by a
+    /// steep w(s). For a point on the bore (x_n ≤ a) it is the factor w(s); with
+    /// sharp ends (ℓ_m = 0) it is 1. C¹ in (s, x_n), and w·U is C¹ across x_n = a since U and U'
+    /// vanish there.
     #[inline]
-    pub fn mouth_slope<T: RealField + Copy>(&self, s: T) -> T {
+    pub fn mouth_weight<T: RealField + Copy>(&self, s: T, x_n: T) -> (T, T, T) {
+        let (zero, one) = (T::zero(), T::one());
         if self.mouth_length <= 0.0 {
-            return T::zero();
+            return (one, zero, zero);
         }
         let near_entry = s < c(0.5 * self.tube_length);
         let d = if near_entry {
@@ -243,16 +236,21 @@ impl ContactLaw {
         } else {
             c::<T>(self.tube_length) - s
         };
-        if d <= T::zero() || d >= c(self.mouth_length) {
-            return T::zero();
+        let excess = x_n - c::<T>(self.a);
+        let pressed = excess > zero;
+        let depth = if pressed { d - excess } else { d };
+        if depth <= zero {
+            return (zero, zero, zero);
         }
-        let u = d / c::<T>(self.mouth_length);
-        let slope = u * (T::one() - u) * c::<T>(6.0 / self.mouth_length);
-        if near_entry {
-            slope
-        } else {
-            -slope
+        if depth >= c(self.mouth_length) {
+            return (one, zero, zero);
         }
+        let u = depth / c::<T>(self.mouth_length);
+        let w = u * u * (c::<T>(3.0) - u * c::<T>(2.0));
+        let dw_ddepth = u * (one - u) * c::<T>(6.0 / self.mouth_length);
+        let dw_ds = if near_entry { dw_ddepth } else { -dw_ddepth };
+        let dw_dxn = if pressed { -dw_ddepth } else { zero };
+        (w, dw_ds, dw_dxn)
     }
 
     /// The elastic potential U(x_n) of Eq. 4.16 (unweighted) [J/m or J]: (k/6)(b − a)²ξ³ in the
@@ -332,11 +330,11 @@ impl ContactLaw {
         let denom = 1.0 - d0.dot(&proj.curvature);
         let dp = p_o - p_o_value.map(c::<T>);
         let ds = t0.dot(&dp) / c::<T>(denom);
-        let mouth = self.mouth_factor(c::<T>(proj.s) + ds);
         let pc = pc0 + t0 * ds;
         let t = t0 + kappa * ds;
         let d = p_o - pc;
         let x_n = d.norm();
+        let (mouth, dw_ds, dw_dxn) = self.mouth_weight(c::<T>(proj.s) + ds, x_n);
         let e1 = d / x_n;
         let v = v_o + omega_o.cross(&e1) * c::<T>(self.r_o);
         let v_n = v.dot(&e1);
@@ -354,15 +352,16 @@ impl ContactLaw {
         }
         // Normal and friction forces act at the wire's surface, r_o·e₁ from its axis.
         let moment = e1.cross(&force) * c::<T>(self.r_o);
-        // The mouth scales the wall's potential, w(s)·U(x_n), a function of the axis point P_o:
-        // its gradient also has the axial part −U·w'(s)·∇s, ∇s = t/(1 − (P − C)·κ), which pushes
-        // a point pressed into the wall out through the mouth (no moment: it is the gradient of a
-        // potential of P_o). Without it the scaled radial force is circulatory (its work around a
-        // closed path is not zero) and pumps energy into a wire in contact at a tube end.
-        let slope = self.mouth_slope(c::<T>(proj.s) + ds);
-        if slope != T::zero() {
+        // The mouth scales the wall's potential, w(s, x_n)·U(x_n), a function of the axis point
+        // P_o: its gradient also has the axial part −U·∂w/∂s·∇s, ∇s = t/(1 − (P − C)·κ), which
+        // pushes a point pressed into the wall out through the mouth, and the rim's radial part
+        // −U·∂w/∂x_n·e₁ (no moment: it is the gradient of a potential of P_o). Without them the
+        // scaled radial force is circulatory (its work around a closed path is not zero) and
+        // pumps energy into a wire in contact at a tube end.
+        if dw_ds != T::zero() || dw_dxn != T::zero() {
+            let u_w = self.elastic_potential(x_n) * c::<T>(weight);
             let grad_s = t / (T::one() - d.dot(&kappa));
-            force -= grad_s * (self.elastic_potential(x_n) * slope * c::<T>(weight));
+            force -= grad_s * (u_w * dw_ds) + e1 * (u_w * dw_dxn);
         }
         Some(ContactLoad {
             force,
@@ -419,7 +418,7 @@ mod tests {
         };
         let phi = |p: &Vector3<f64>| {
             let pr = project(p);
-            l.mouth_factor(pr.s) * l.elastic_potential(pr.distance)
+            l.mouth_weight(pr.s, pr.distance).0 * l.elastic_potential(pr.distance)
         };
         let z = Vector3::zeros();
         for (x, y) in [(0.7e-3, 2.0e-3), (1.3e-3, 2.4e-3), (1.0 - 0.5e-3, 2.1e-3)] {

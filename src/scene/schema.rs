@@ -179,9 +179,10 @@ pub struct TubeSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub quadrature_points: Option<usize>,
     /// Length ℓ_m \[m\] ≥ 0 of the rounded mouth at each tube end: the contact load of a point at
-    /// arc length s is scaled by smoothstep(s/ℓ_m) near the entry and smoothstep((L − s)/ℓ_m) near
-    /// the exit, so that a point crossing an end feels a load that grows continuously (C¹) instead
-    /// of jumping. 0: sharp ends. Default: `inner_radius`.
+    /// arc length s is scaled by smoothstep(δ/ℓ_m), δ = s near the entry and L − s near the exit
+    /// less the point's depth in the wall (x_n − a, a 45° chamfer: a point beside a tube end,
+    /// outside the bore, feels no wall), so that a point crossing an end feels a load that grows
+    /// continuously (C¹) instead of jumping. 0: sharp ends. Default: `inner_radius`.
     #[serde(default)]
     pub mouth_length: Option<f64>,
     /// Centerline, starting at the origin with tangent +X. Required, non-empty.
