@@ -916,16 +916,27 @@ fn fmu_step_row(runs: Option<&[Result<fmu::StepTiming, String>]>) -> Target {
             ),
             met: Some(f.cpu_median_us <= FMU_STEP_MEDIAN_US && f.cpu_p99_us <= FMU_STEP_P99_US),
         },
-        None => Target {
-            what,
-            target,
-            measured: runs
-                .iter()
-                .filter_map(|r| r.as_ref().err())
-                .next()
-                .map_or("no run within 1 % F_in error".into(), |e| format!("failed: {e}")),
-            met: Some(false),
-        },
+        None => no_run_within_one_percent(what, target, runs),
+    }
+}
+
+/// An FMU row none of whose runs is within 1 % F_in error: the first failure, if any.
+fn no_run_within_one_percent<T>(
+    what: String,
+    target: String,
+    runs: &[Result<T, String>],
+) -> Target {
+    Target {
+        what,
+        target,
+        measured: runs
+            .iter()
+            .filter_map(|r| r.as_ref().err())
+            .next()
+            .map_or("no run within 1 % F_in error".into(), |e| {
+                format!("failed: {e}")
+            }),
+        met: Some(false),
     }
 }
 
@@ -959,16 +970,7 @@ fn fmu_coarse_row(runs: &[Result<fmu::CoarseSteps, String>]) -> Target {
             ),
             met: Some(c.realtime_cpu >= 100.0),
         },
-        None => Target {
-            what,
-            target,
-            measured: runs
-                .iter()
-                .filter_map(|r| r.as_ref().err())
-                .next()
-                .map_or("no run within 1 % F_in error".into(), |e| format!("failed: {e}")),
-            met: Some(false),
-        },
+        None => no_run_within_one_percent(what, target, runs),
     }
 }
 

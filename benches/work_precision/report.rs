@@ -416,6 +416,17 @@ pub fn tolerance_label(t: Option<f64>) -> String {
     })
 }
 
+/// The tolerance column of the FMU tables: "1e-2", or "– (rtol 1e-4)" for none defined.
+fn tolerance_cell(t: Option<f64>) -> String {
+    t.map_or("– (rtol 1e-4)".into(), |x| format!("{x:.0e}"))
+}
+
+/// The reference run's tolerances, as the FMU tables' captions state them.
+fn reference_tolerances_text() -> String {
+    let (r, x, v) = super::fmu::REFERENCE_TOLERANCES;
+    format!("rtol {r:e}, atol {x:e} m and {v:e} m/s")
+}
+
 fn fmu_markdown(out: &mut String, runs: &[Result<super::fmu::StepTiming, String>]) {
     let _ = writeln!(out, "### FMU: cost of one `fmi2DoStep`\n");
     let Some(t) = runs.iter().flatten().next() else {
@@ -426,14 +437,12 @@ fn fmu_markdown(out: &mut String, runs: &[Result<super::fmu::StepTiming, String>
     };
     let _ = writeln!(
         out,
-        "Default scene through the FMI 2.0 API (the exported `fmi2*` functions called in-process, as a master does), x_in = 20 mm·sin(2π·1 Hz·t) without derivatives (`input_interpolation = extrapolate`), {} steps of {} ms ({} s), at each tolerance a master may pass to `fmi2SetupExperiment` (it sets rtol; the absolute tolerances follow it); initialisation (instantiate … exit initialisation mode, incl. the static equilibrium) {} s. F_in error: relative RMS over the communication points against the same input path at rtol {:e}, atol {:e} m and {:e} m/s.\n",
+        "Default scene through the FMI 2.0 API (the exported `fmi2*` functions called in-process, as a master does), x_in = 20 mm·sin(2π·1 Hz·t) without derivatives (`input_interpolation = extrapolate`), {} steps of {} ms ({} s), at each tolerance a master may pass to `fmi2SetupExperiment` (it sets rtol; the absolute tolerances follow it); initialisation (instantiate … exit initialisation mode, incl. the static equilibrium) {} s. F_in error: relative RMS over the communication points against the same input path at {}.\n",
         t.steps,
         t.h * 1e3,
         t.duration,
         fmt_g(t.init_wall),
-        super::fmu::REFERENCE_TOLERANCES.0,
-        super::fmu::REFERENCE_TOLERANCES.1,
-        super::fmu::REFERENCE_TOLERANCES.2,
+        reference_tolerances_text(),
     );
     let _ = writeln!(
         out,
@@ -442,9 +451,7 @@ fn fmu_markdown(out: &mut String, runs: &[Result<super::fmu::StepTiming, String>
     for r in runs {
         match r {
             Ok(t) => {
-                let tol = t
-                    .tolerance
-                    .map_or("– (rtol 1e-4)".into(), |x| format!("{x:.0e}"));
+                let tol = tolerance_cell(t.tolerance);
                 let _ = writeln!(
                     out,
                     "| {tol} | wall | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} | {} % |\n| {tol} | CPU | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} | |",
@@ -464,11 +471,9 @@ fn fmu_coarse_markdown(out: &mut String, runs: &[Result<super::fmu::CoarseSteps,
     let _ = writeln!(out, "### FMU: 10 ms communication steps\n");
     let _ = writeln!(
         out,
-        "Default scene, dynamic (`quasi_static = auto` without a declared input bandwidth), x_in = 20 mm·sin(2π·1 Hz·t) with its first and second derivatives set at every communication point (`fmi2SetRealInputDerivatives`), in steps of {} ms, at each tolerance a master may pass to `fmi2SetupExperiment`. F_in error: relative RMS over the communication points against the same input path at rtol {:e}, atol {:e} m and {:e} m/s.\n",
+        "Default scene, dynamic (`quasi_static = auto` without a declared input bandwidth), x_in = 20 mm·sin(2π·1 Hz·t) with its first and second derivatives set at every communication point (`fmi2SetRealInputDerivatives`), in steps of {} ms, at each tolerance a master may pass to `fmi2SetupExperiment`. F_in error: relative RMS over the communication points against the same input path at {}.\n",
         runs.iter().flatten().next().map_or(f64::NAN, |c| c.h * 1e3),
-        super::fmu::REFERENCE_TOLERANCES.0,
-        super::fmu::REFERENCE_TOLERANCES.1,
-        super::fmu::REFERENCE_TOLERANCES.2,
+        reference_tolerances_text(),
     );
     let _ = writeln!(
         out,
@@ -480,8 +485,7 @@ fn fmu_coarse_markdown(out: &mut String, runs: &[Result<super::fmu::CoarseSteps,
                 let _ = writeln!(
                     out,
                     "| {} | {} | {} | {}× | {} % | {} |",
-                    c.tolerance
-                        .map_or("– (rtol 1e-4)".into(), |x| format!("{x:.0e}")),
+                    tolerance_cell(c.tolerance),
                     c.duration,
                     fmt_g(c.cpu),
                     fmt_g(c.realtime_cpu),
