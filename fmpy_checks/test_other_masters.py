@@ -8,6 +8,12 @@ with fmpy's within 1e-3 of its scale, max(1, max |fmpy|) in SI units.
 
 They need not agree bit for bit: each master computes the communication points its own way
 (libcosim counts time in nanoseconds), and the last bits of the step sizes differ.
+
+FMI++ passes a tolerance of its own to `fmi2SetupExperiment`, tighter than fmpy's (none: the
+scene's rtol 1e-4), and the master's tolerance sets the integrator's rtol and the absolute
+tolerances with it; the two runs would then differ by the default tolerance's own error (1.1e-3 of
+max_bending_stress's scale). The FMI++ run therefore sets the `rtol` parameter to 1e-4, which the
+master's tolerance does not override, so that both masters ask for the same accuracy.
 FMI++ 2.1 is built from its PyPI sdist by scripts/install_fmipp.sh (scripts/setup.sh runs it)."""
 
 import math
@@ -99,6 +105,8 @@ def test_fmipp_agrees_with_fmpy(fmu_path, fmpy_run, real_outputs, tmp_path):
     uri = fmipp.extractFMU(str(fmu_path), str(tmp_path))
     fmu = fmipp.FMUCoSimulationV2(uri, "InstrumentInTube", False, 1e-9)
     assert fmu.instantiate("fmipp", 0.0, False, False) == fmipp.statusOK
+    # The same accuracy as fmpy's run, whatever tolerance FMI++ passes (module docstring).
+    assert fmu.setRealValue("rtol", 1e-4) == fmipp.statusOK
     assert fmu.initialize(0.0, True, DEFAULT_DURATION) == fmipp.statusOK
     rows = []
     for k in range(N_STEPS):
