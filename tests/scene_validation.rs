@@ -1133,8 +1133,8 @@ fn rtol_must_be_between_zero_and_one() {
 }
 
 /// Guards the absolute tolerances' defaults: absent, they follow rtol (rtol × 1 mm and
-/// rtol × 0.1 m/s, so that the FMI master's one tolerance sets the whole error test); given,
-/// they stay as given whatever rtol is.
+/// rtol × 0.1 m/s, so that the FMI master's one tolerance sets the whole error test) down to a
+/// floor; given, they stay as given whatever rtol is.
 #[test]
 fn absent_absolute_tolerances_follow_rtol_and_given_ones_stay() {
     let mut v = base_json();
@@ -1150,6 +1150,11 @@ fn absent_absolute_tolerances_follow_rtol_and_given_ones_stay() {
         "{}",
         s.atol_velocity
     );
+    // Down to the floor of rtol 1e-6 (1e-9 m, 1e-7 m/s): a master's tolerance near the
+    // round-off does not make the absolute test that tight.
+    set(&mut v, "/solver/rtol", json!(1e-10));
+    let s = ok(&v).solver;
+    assert_eq!((s.atol_position, s.atol_velocity), (1e-9, 1e-7));
     set(&mut v, "/solver/atol_position", json!(2e-7));
     set(&mut v, "/solver/atol_velocity", json!(3e-5));
     let s = ok(&v).solver;

@@ -21,8 +21,8 @@ pub use error::SceneError;
 pub use schema::{
     ContactPointsSpec, ContactSpec, FidelitySpec, FrictionSpec, InitialStateSpec, InputsSpec,
     MassLumping, MethodSpec, PlatformSpec, Scene, SolverSpec, StageSolverSpec, Switch, TipSpec,
-    TipSpringSpec, TubeSpec, WireSpec, ATOL_POSITION_PER_RTOL, ATOL_VELOCITY_PER_RTOL,
-    DEFAULT_SCENE_JSON,
+    TipSpringSpec, TubeSpec, WireSpec, ATOL_POSITION_FLOOR, ATOL_POSITION_PER_RTOL,
+    ATOL_VELOCITY_FLOOR, ATOL_VELOCITY_PER_RTOL, DEFAULT_SCENE_JSON,
 };
 pub use validate::{
     DEFAULT_MAX_LENGTH_RATIO, DEFAULT_STRAIGHT_ELEMENTS, ELEMENT_LENGTH_SUM_TOLERANCE, MAX_ELEMENTS,

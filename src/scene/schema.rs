@@ -327,6 +327,16 @@ pub const ATOL_POSITION_PER_RTOL: f64 = 1e-3;
 /// an absent `solver.atol_velocity` is rtol × this, 1e-5 m/s at the default rtol.
 pub const ATOL_VELOCITY_PER_RTOL: f64 = 0.1;
 
+/// The smallest absolute position tolerance \[m\] an absent `solver.atol_position` follows rtol
+/// down to (that of rtol 1e-6). Some masters pass a tolerance near the round-off
+/// (FMI++ 2.1 does); an absolute test of 1e-12 m would make a 2 s run of the default scene take
+/// minutes. Tighter absolute tolerances must be given explicitly.
+pub const ATOL_POSITION_FLOOR: f64 = 1e-9;
+
+/// The smallest absolute velocity tolerance \[m/s\] an absent `solver.atol_velocity` follows
+/// rtol down to (that of rtol 1e-6; see [`ATOL_POSITION_FLOOR`]).
+pub const ATOL_VELOCITY_FLOOR: f64 = 1e-7;
+
 /// Integrator settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -336,11 +346,11 @@ pub struct SolverSpec {
     /// Relative tolerance, 0 < rtol < 1. Default 1e-4.
     pub rtol: f64,
     /// Absolute position tolerance \[m\] > 0. Default (absent) rtol ×
-    /// [`ATOL_POSITION_PER_RTOL`]: 1e-7 m at the default rtol.
+    /// [`ATOL_POSITION_PER_RTOL`], at least [`ATOL_POSITION_FLOOR`]: 1e-7 m at the default rtol.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub atol_position: Option<f64>,
     /// Absolute velocity tolerance \[m/s\] > 0. Default (absent) rtol ×
-    /// [`ATOL_VELOCITY_PER_RTOL`]: 1e-5 m/s at the default rtol.
+    /// [`ATOL_VELOCITY_PER_RTOL`], at least [`ATOL_VELOCITY_FLOOR`]: 1e-5 m/s at the default rtol.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub atol_velocity: Option<f64>,
     /// First trial step \[s\]. Default 1e-5.
@@ -392,17 +402,17 @@ pub enum InitialStateSpec {
 
 impl SolverSpec {
     /// The absolute position tolerance \[m\] this spec asks for: `atol_position`, or rtol ×
-    /// [`ATOL_POSITION_PER_RTOL`] when it is absent.
+    /// [`ATOL_POSITION_PER_RTOL`] but at least [`ATOL_POSITION_FLOOR`] when it is absent.
     pub fn atol_position_or_default(&self) -> f64 {
         self.atol_position
-            .unwrap_or(self.rtol * ATOL_POSITION_PER_RTOL)
+            .unwrap_or((self.rtol * ATOL_POSITION_PER_RTOL).max(ATOL_POSITION_FLOOR))
     }
 
     /// The absolute velocity tolerance \[m/s\] this spec asks for: `atol_velocity`, or rtol ×
-    /// [`ATOL_VELOCITY_PER_RTOL`] when it is absent.
+    /// [`ATOL_VELOCITY_PER_RTOL`] but at least [`ATOL_VELOCITY_FLOOR`] when it is absent.
     pub fn atol_velocity_or_default(&self) -> f64 {
         self.atol_velocity
-            .unwrap_or(self.rtol * ATOL_VELOCITY_PER_RTOL)
+            .unwrap_or((self.rtol * ATOL_VELOCITY_PER_RTOL).max(ATOL_VELOCITY_FLOOR))
     }
 }
 
