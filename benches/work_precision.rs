@@ -40,9 +40,7 @@ mod report;
 mod runner;
 
 use cases::{Case, Variant, CHECK_ATOL, REFERENCE_ATOL, REFERENCE_TOL, REFINE};
-use instrument_in_tube::scene::{
-    MethodSpec, Scene, ATOL_POSITION_PER_RTOL, ATOL_VELOCITY_PER_RTOL,
-};
+use instrument_in_tube::scene::{MethodSpec, Scene};
 use metrics::{compare, TargetMetric};
 use report::*;
 use runner::{simulate, simulate_from_rest, Run, Status};
@@ -122,23 +120,19 @@ impl Options {
 }
 
 /// `scene` with `method` at `rtol`. Absolute tolerances the scene leaves absent follow rtol as
-/// the engine's defaults do (rtol × [`ATOL_POSITION_PER_RTOL`], rtol × [`ATOL_VELOCITY_PER_RTOL`]),
+/// the engine's defaults do ([`instrument_in_tube::scene::SolverSpec::atol_position_or_default`] and its velocity twin),
 /// but no tighter than the reference's [`REFERENCE_ATOL`]: a sweep run more accurate than its
 /// reference measures nothing.
 fn with_solver(scene: &Scene, method: MethodSpec, rtol: f64) -> Scene {
     let mut s = scene.clone();
     s.solver.method = method;
     s.solver.rtol = rtol;
-    s.solver.atol_position = Some(
-        s.solver
-            .atol_position
-            .unwrap_or((rtol * ATOL_POSITION_PER_RTOL).max(REFERENCE_ATOL.0)),
-    );
-    s.solver.atol_velocity = Some(
-        s.solver
-            .atol_velocity
-            .unwrap_or((rtol * ATOL_VELOCITY_PER_RTOL).max(REFERENCE_ATOL.1)),
-    );
+    if s.solver.atol_position.is_none() {
+        s.solver.atol_position = Some(s.solver.atol_position_or_default().max(REFERENCE_ATOL.0));
+    }
+    if s.solver.atol_velocity.is_none() {
+        s.solver.atol_velocity = Some(s.solver.atol_velocity_or_default().max(REFERENCE_ATOL.1));
+    }
     s
 }
 
@@ -618,12 +612,7 @@ fn speed_target(
 ) -> Target {
     let target = format!("≥ {factor}× real time at ≤ {} % {metric}", max_err * 100.0);
     let Some(s) = find_scene(r, scene) else {
-        return Target {
-            what: what.into(),
-            target,
-            measured: "not run".into(),
-            met: None,
-        };
+        return Target::not_run(what, target);
     };
     let v = variant(s, "shipped").expect("shipped variant");
     // The fastest qualifying run of any variant that runs the scene as shipped (possibly at
@@ -883,12 +872,7 @@ fn fmu_step_row(runs: Option<&[Result<fmu::StepTiming, String>]>) -> Target {
     let what = "FMU fmi2DoStep of 1 ms, default scene, through the FMI API".to_string();
     let target = format!("{} at ≤ 1 % F_in error", fmu_step_target());
     let Some(runs) = runs else {
-        return Target {
-            what,
-            target,
-            measured: "not run".into(),
-            met: None,
-        };
+        return Target::not_run(what, target);
     };
     let best = runs
         .iter()
@@ -998,12 +982,7 @@ fn free_wire_target(
         tol * 1e3
     );
     let Some(f) = f else {
-        return Target {
-            what,
-            target,
-            measured: "not run".into(),
-            met: None,
-        };
+        return Target::not_run(what, target);
     };
     let best = f
         .rows

@@ -196,28 +196,19 @@ pub fn time_do_step(
     h: f64,
     tolerances: &[Option<f64>],
 ) -> Vec<Result<StepTiming, String>> {
-    let drive_at = |tolerance, scene_file: Option<&str>| {
-        drive(Drive {
-            duration,
-            h,
-            scene_file,
-            tolerance,
-            derivatives: false,
-        })
-    };
-    let reference = reference_scene().and_then(|path| drive_at(None, Some(&path)));
-    tolerances
-        .iter()
-        .map(|&tolerance| {
-            let rec = drive_at(tolerance, None)?;
-            let reference = reference.as_ref().map_err(|e| format!("reference: {e}"))?;
+    at_tolerances(
+        duration,
+        h,
+        false,
+        tolerances,
+        |tolerance, rec, reference| {
             let f_in_error = relative_rms(&rec.f_in, &reference.f_in);
             let (mut times, mut cpu) = (rec.wall_us, rec.cpu_us);
             let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
             let (mean_us, cpu_mean_us) = (mean(&times), mean(&cpu));
             times.sort_by(f64::total_cmp);
             cpu.sort_by(f64::total_cmp);
-            Ok(StepTiming {
+            StepTiming {
                 steps: times.len(),
                 h,
                 duration,
@@ -235,7 +226,37 @@ pub fn time_do_step(
                 f_in_end: rec.f_in.last().copied().unwrap_or(0.0),
                 tolerance,
                 f_in_error,
-            })
+            }
+        },
+    )
+}
+
+/// The default scene driven for `duration` s in steps of `h` (`derivatives` as [`Drive`] has
+/// it) once at [`REFERENCE_TOLERANCES`] and once at each of `tolerances`; `each` makes a row of
+/// a run and the reference run.
+fn at_tolerances<T>(
+    duration: f64,
+    h: f64,
+    derivatives: bool,
+    tolerances: &[Option<f64>],
+    each: impl Fn(Option<f64>, Record, &Record) -> T,
+) -> Vec<Result<T, String>> {
+    let run = |tolerance, scene_file: Option<&str>| {
+        drive(Drive {
+            duration,
+            h,
+            scene_file,
+            tolerance,
+            derivatives,
+        })
+    };
+    let reference = reference_scene().and_then(|path| run(None, Some(&path)));
+    tolerances
+        .iter()
+        .map(|&tolerance| {
+            let rec = run(tolerance, None)?;
+            let reference = reference.as_ref().map_err(|e| format!("reference: {e}"))?;
+            Ok(each(tolerance, rec, reference))
         })
         .collect()
 }
@@ -298,31 +319,16 @@ pub fn coarse_steps(
     h: f64,
     tolerances: &[Option<f64>],
 ) -> Vec<Result<CoarseSteps, String>> {
-    let run = |tolerance, scene_file: Option<&str>| {
-        drive(Drive {
-            duration,
+    at_tolerances(duration, h, true, tolerances, |tolerance, a, r| {
+        let cpu = a.cpu_us.iter().sum::<f64>() * 1e-6;
+        CoarseSteps {
             h,
-            scene_file,
+            duration,
             tolerance,
-            derivatives: true,
-        })
-    };
-    let reference = reference_scene().and_then(|path| run(None, Some(&path)));
-    tolerances
-        .iter()
-        .map(|&tolerance| {
-            let a = run(tolerance, None)?;
-            let r = reference.as_ref().map_err(|e| format!("reference: {e}"))?;
-            let cpu = a.cpu_us.iter().sum::<f64>() * 1e-6;
-            Ok(CoarseSteps {
-                h,
-                duration,
-                tolerance,
-                cpu,
-                realtime_cpu: duration / cpu,
-                f_in_error: relative_rms(&a.f_in, &r.f_in),
-                reference_cpu: r.cpu_us.iter().sum::<f64>() * 1e-6,
-            })
-        })
-        .collect()
+            cpu,
+            realtime_cpu: duration / cpu,
+            f_in_error: relative_rms(&a.f_in, &r.f_in),
+            reference_cpu: r.cpu_us.iter().sum::<f64>() * 1e-6,
+        }
+    })
 }

@@ -143,6 +143,18 @@ pub struct Target {
     pub met: Option<bool>,
 }
 
+impl Target {
+    /// A target whose runs were not selected (`met` unknown).
+    pub fn not_run(what: impl Into<String>, target: String) -> Target {
+        Target {
+            what: what.into(),
+            target,
+            measured: "not run".into(),
+            met: None,
+        }
+    }
+}
+
 pub struct Machine {
     pub cpu_model: String,
     pub logical_cpus: usize,
