@@ -55,6 +55,31 @@ const MAX_LIMITED_ITERATIONS: usize = 12;
 /// Step halvings of the Newton backtracking per stage.
 const MAX_BACKTRACKS: usize = 4;
 
+/// The tangents' age within one stage solve of [`TrBdf2::solve_stage`].
+#[derive(Debug, Default)]
+struct TangentRefresh {
+    /// Take the fast part (contact and friction) afresh at the next iteration.
+    fast_stale: bool,
+    /// The fast part was taken afresh during this solve.
+    fast_done: bool,
+    /// All tangents were taken afresh during this solve.
+    all: bool,
+}
+
+impl TangentRefresh {
+    /// The tangents were wrong where the iterate went (a shortened step, slow contraction): the
+    /// fast part afresh first, all of them once that was done (or when there is no split).
+    fn escalate(&mut self, split: bool, tangents_valid: &mut bool) {
+        if self.fast_done || !split {
+            *tangents_valid = false;
+            self.all = true;
+        } else {
+            self.fast_stale = true;
+            self.fast_done = true;
+        }
+    }
+}
+
 /// Accelerations of all free nodes at one stage, with the stage's velocities and chart coordinates.
 #[derive(Debug, Clone)]
 struct Stage {
@@ -1163,8 +1188,7 @@ impl TrBdf2 {
         let constrained = sys.chain_lengths().is_some();
         let max_it = self.params.max_newton_iterations;
         let mut prev_norm = f64::INFINITY;
-        let mut refreshed = false;
-        let (mut fast_stale, mut fast_refreshed) = (false, false);
+        let mut refresh = TangentRefresh::default();
         let (mut it, mut damped) = (0, 0);
         sys.release_friction_lag();
         if !self.stage_residual(sys, stage, t_stage, geometry) {
@@ -1176,12 +1200,12 @@ impl TrBdf2 {
             it += 1;
             self.stats.newton_iterations += 1;
             let Some(fresh) =
-                self.ensure_iteration_matrix(sys, t_stage, hd, &stage.lambda, fast_stale)?
+                self.ensure_iteration_matrix(sys, t_stage, hd, &stage.lambda, refresh.fast_stale)?
             else {
                 return Ok(false);
             };
-            fast_stale = false;
-            refreshed |= fresh;
+            refresh.fast_stale = false;
+            refresh.all |= fresh;
             for (d, r) in self.dir.iter_mut().zip(&self.res) {
                 *d = -r;
             }
@@ -1207,7 +1231,19 @@ impl TrBdf2 {
                 Self::stage_configuration(stage, geometry.1, hd, geometry.2, &mut self.trial);
                 return Ok(true);
             }
-            let s = self.line_search(sys, stage, t_stage, geometry, constrained)?;
+            let g0 = self.directional_derivative();
+            if g0 >= 0.0 && !fresh {
+                // Uphill along stale tangents: no step along them, all of them afresh here.
+                self.tangents_valid = false;
+                refresh.all = true;
+                damped += 1;
+                if damped > MAX_DAMPED_ITERATIONS {
+                    return Ok(false);
+                }
+                it -= 1;
+                continue;
+            }
+            let s = self.line_search(sys, stage, t_stage, geometry, constrained, g0)?;
             if s == 0.0 {
                 return Ok(false);
             }
@@ -1222,25 +1258,22 @@ impl TrBdf2 {
                 }
                 it -= 1;
                 prev_norm = f64::INFINITY;
-                fast_stale = true;
+                refresh.escalate(self.cache.split, &mut self.tangents_valid);
                 continue;
             }
             let rate = norm / prev_norm;
             if crate::debug_enabled() && std::env::var_os("WIRE_DEBUG_NEWTON").is_some() {
-                eprintln!("  t {t_stage:.6e} it {it}: norm {norm:.3e} rate {rate:.3} refreshed {refreshed}");
+                eprintln!(
+                    "  t {t_stage:.6e} it {it}: norm {norm:.3e} rate {rate:.3} refreshed {}",
+                    refresh.all
+                );
             }
             // Slow convergence: take the tangents afresh at the iterate (full Newton from then
             // on while it stays slow). A large correction after a refresh is no failure: the
             // line search keeps each step on the potential's way down.
             // The fast part first (contact and friction), all of them if that was not enough.
             if it > 1 && rate > STALE_TANGENT_RATE {
-                if fast_refreshed || !self.cache.split {
-                    self.tangents_valid = false;
-                    refreshed = true;
-                } else {
-                    fast_stale = true;
-                    fast_refreshed = true;
-                }
+                refresh.escalate(self.cache.split, &mut self.tangents_valid);
             }
             prev_norm = norm;
         }
@@ -1275,8 +1308,8 @@ impl TrBdf2 {
         t_stage: f64,
         geometry: (f64, &StageBase, &[Matrix3<f64>]),
         constrained: bool,
+        g0: f64,
     ) -> Result<f64, IntegrationError> {
-        let g0 = self.directional_derivative();
         Self::move_stage(stage, &self.dir, 1.0, constrained);
         let mut ok = self.stage_residual(sys, stage, t_stage, geometry);
         if ok && (g0 >= 0.0 || self.directional_derivative() <= 0.5 * g0.abs()) {
