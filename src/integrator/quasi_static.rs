@@ -17,7 +17,8 @@
 //! the iteration matrix is −K − C/h (+ λ·H, the links' geometric stiffness), bordered by the
 //! constraint rows G: the same block-tridiagonal 7×7 structure as TR-BDF2 and the static solver,
 //! factorised in O(n) by [`BlockTridiagonalLu`] and kept across iterations and steps while Newton
-//! converges (refreshed on slow convergence, a rejected step or a change of h).
+//! converges (refreshed on slow convergence, a rejected step or a change of h). Each correction is
+//! followed by a line search on the step's potential ([`QuasiStatic::solve_line_search`]).
 //!
 //! Why backward Euler: it is L-stable and stiffly accurate (the equations are algebraic for every
 //! node with no damping or friction acting on it), its velocities cannot oscillate from step to
@@ -45,12 +46,17 @@ use super::{
 };
 use crate::linalg::{BlockTridiagonal, BlockTridiagonalLu};
 use crate::math::{exp_so3, orthonormalize};
-use crate::scene::{PlaneOfMotion, SolverParams};
+use crate::scene::{PlaneOfMotion, SolverParams, StageSolver};
 use nalgebra::{Matrix3, SMatrix, Vector3};
 
 /// Newton corrections per step that the system's trust region may shorten, on top of
 /// `max_newton_iterations`.
 const MAX_LIMITED_ITERATIONS: usize = 12;
+/// Newton iterations per step that the line search shortened, on top of
+/// `max_newton_iterations`.
+const MAX_DAMPED_ITERATIONS: usize = 12;
+/// Load evaluations of one line search.
+const MAX_LINE_SEARCH_EVALUATIONS: usize = 8;
 
 /// Work space of the quasi-static stepper; allocate once per model.
 pub struct QuasiStatic {
@@ -79,6 +85,13 @@ pub struct QuasiStatic {
     dw: Vec<Vector3<f64>>,
     trial: NodeStates,
     lambda: Vec<f64>,
+    /// Newton direction of the line-search solver (7 entries per node).
+    dir: Vec<f64>,
+    /// The iterate the line search moves from, and its link tensions.
+    base: NodeStates,
+    base_lambda: Vec<f64>,
+    relag_f: Vec<Vector3<f64>>,
+    relag_tau: Vec<Vector3<f64>>,
     /// Error-test rejections at one instant whose error did not fall with the step: (time, step
     /// of the first such rejection, last step, last error, count) — a jump of the quasi-static
     /// solution.
@@ -120,6 +133,11 @@ impl QuasiStatic {
             dw: vec![Vector3::zeros(); n_nodes],
             trial: NodeStates::zeros(n_nodes),
             lambda: vec![0.0; n_nodes],
+            dir: vec![0.0; 7 * n_nodes],
+            base: NodeStates::zeros(n_nodes),
+            base_lambda: vec![0.0; n_nodes],
+            relag_f: vec![Vector3::zeros(); n_nodes],
+            relag_tau: vec![Vector3::zeros(); n_nodes],
             stall: None,
             jumps: 0,
             stats: IntegratorStats::default(),
@@ -208,8 +226,95 @@ impl QuasiStatic {
 
     /// Newton solve of one step into `self.trial` / `self.lambda`, starting from the predictor
     /// already in `self.trial`. Ok(Some(power)) on convergence (the quadrature rates at the
-    /// solution), Ok(None) on failure.
+    /// solution), Ok(None) on failure. `solver.stage_solver` picks the globalisation: the line
+    /// search on the step's potential ([`QuasiStatic::solve_line_search`], the default) or the
+    /// system's trust region on the friction ([`QuasiStatic::solve_trust_region`]).
     fn solve<S: MechanicalSystem>(
+        &mut self,
+        sys: &mut S,
+        t1: f64,
+        h: f64,
+        xn: &NodeStates,
+    ) -> Result<Option<QuadratureRates>, IntegrationError> {
+        let result = match self.params.stage_solver {
+            StageSolver::LineSearch => self.solve_line_search(sys, t1, h, xn),
+            StageSolver::TrustRegion => self.solve_trust_region(sys, t1, h, xn),
+        };
+        sys.release_friction_lag();
+        result
+    }
+
+    /// Loads at `self.trial` (velocities set from xn and h), with the links' forces: Some(the
+    /// quadrature rates) or None when the evaluation failed.
+    fn evaluate<S: MechanicalSystem>(
+        &mut self,
+        sys: &mut S,
+        t1: f64,
+        h: f64,
+        xn: &NodeStates,
+    ) -> Option<QuadratureRates> {
+        Self::set_rates(&mut self.trial, xn, h);
+        let mut power = match sys.loads(t1, &self.trial, &mut self.f, &mut self.tau) {
+            Ok(p) => p,
+            Err(e) => {
+                if crate::debug_enabled() {
+                    eprintln!("t {t1:.6e}: quasi-static load evaluation failed: {e}");
+                }
+                return None;
+            }
+        };
+        self.stats.load_evaluations += 1;
+        if let Some(lengths) = sys.chain_lengths() {
+            let (xb, vb, _) = sys.base_motion(t1);
+            constraints::links(&xb, &self.trial.x, lengths, &mut self.links);
+            constraints::add_forces(&self.links, &self.lambda, &mut self.f);
+            power[1] -= self.lambda[0] * self.links[0].e.dot(&vb);
+        }
+        Some(power)
+    }
+
+    /// The Newton correction at `self.trial` from the last evaluation's loads, into `self.rhs`
+    /// (tangents taken afresh when invalid, refactorised when h changed). Ok(false) when the
+    /// factorisation failed or the loads are not finite.
+    fn newton_direction<S: MechanicalSystem>(
+        &mut self,
+        sys: &mut S,
+        t1: f64,
+        h: f64,
+    ) -> Result<bool, IntegrationError> {
+        if self.factored_plane != sys.plane() {
+            self.tangents_valid = false;
+        }
+        if !self.tangents_valid {
+            sys.tangents(t1, &self.trial, &mut self.k, &mut self.c)
+                .map_err(|e| IntegrationError::System { t: t1, source: e })?;
+            self.stats.tangent_evaluations += 1;
+            self.tangents_valid = true;
+            self.tangents_fresh = true;
+            self.factored_h = f64::NAN;
+        }
+        if self.factored_h != h && !self.factor(sys, h) {
+            return Ok(false);
+        }
+        let constrained = sys.chain_lengths().is_some();
+        for i in 0..self.n {
+            for a in 0..3 {
+                self.rhs[7 * i + a] = self.f[i][a];
+                self.rhs[7 * i + 3 + a] = self.tau[i][a];
+            }
+            self.rhs[7 * i + 6] = if constrained { -self.links[i].c } else { 0.0 };
+        }
+        if !self.rhs.iter().all(|z| z.is_finite()) {
+            return Ok(false);
+        }
+        self.lu.solve_in_place(&mut self.rhs);
+        Ok(true)
+    }
+
+    /// [`QuasiStatic::solve`] with the system's trust region: each correction is shortened to
+    /// the fraction the friction's linearisation is trusted for
+    /// ([`MechanicalSystem::newton_step_limit`]).
+    fn solve_trust_region<S: MechanicalSystem>(
         &mut self,
         sys: &mut S,
         t1: f64,
@@ -225,50 +330,14 @@ impl QuasiStatic {
         let sc = self.scales;
         while it < max_it {
             it += 1;
-            Self::set_rates(&mut self.trial, xn, h);
-            let mut power = match sys.loads(t1, &self.trial, &mut self.f, &mut self.tau) {
-                Ok(p) => p,
-                Err(e) => {
-                    if crate::debug_enabled() {
-                        eprintln!("t {t1:.6e}: quasi-static load evaluation failed: {e}");
-                    }
-                    return Ok(None);
-                }
+            let Some(power) = self.evaluate(sys, t1, h, xn) else {
+                return Ok(None);
             };
-            self.stats.load_evaluations += 1;
             self.stats.newton_iterations += 1;
             let constrained = sys.chain_lengths().is_some();
-            if let Some(lengths) = sys.chain_lengths() {
-                let (xb, vb, _) = sys.base_motion(t1);
-                constraints::links(&xb, &self.trial.x, lengths, &mut self.links);
-                constraints::add_forces(&self.links, &self.lambda, &mut self.f);
-                power[1] -= self.lambda[0] * self.links[0].e.dot(&vb);
-            }
-            if self.factored_plane != sys.plane() {
-                self.tangents_valid = false;
-            }
-            if !self.tangents_valid {
-                sys.tangents(t1, &self.trial, &mut self.k, &mut self.c)
-                    .map_err(|e| IntegrationError::System { t: t1, source: e })?;
-                self.stats.tangent_evaluations += 1;
-                self.tangents_valid = true;
-                self.tangents_fresh = true;
-                self.factored_h = f64::NAN;
-            }
-            if self.factored_h != h && !self.factor(sys, h) {
+            if !self.newton_direction(sys, t1, h)? {
                 return Ok(None);
             }
-            for i in 0..n {
-                for a in 0..3 {
-                    self.rhs[7 * i + a] = self.f[i][a];
-                    self.rhs[7 * i + 3 + a] = self.tau[i][a];
-                }
-                self.rhs[7 * i + 6] = if constrained { -self.links[i].c } else { 0.0 };
-            }
-            if !self.rhs.iter().all(|z| z.is_finite()) {
-                return Ok(None);
-            }
-            self.lu.solve_in_place(&mut self.rhs);
             for i in 0..n {
                 let (dx, dth) = node_correction(&self.rhs, i);
                 self.dv[i] = dx / h;
@@ -335,6 +404,193 @@ impl QuasiStatic {
             prev_norm = norm;
         }
         Ok(None)
+    }
+
+    /// [`QuasiStatic::solve`] as the minimisation of the step's potential: elastic energy, wall
+    /// potential and, with the friction lagged ([`MechanicalSystem::lag_friction`]), h times the
+    /// friction's dissipation potential in v = (x − x_n)/h, whose gradient is −(f, τ). Each Newton
+    /// direction d is followed by a line search on that potential along d (the root of its slope
+    /// g(s) = −d·(f, τ)(y + s·d) by the Illinois method when the full step overshoots, as
+    /// TR-BDF2's stage solver does). The lag follows the iterate, so the converged step
+    /// satisfies the thesis law. (Taking stale tangents afresh when their d points uphill, as
+    /// TR-BDF2 does, took 2.7× more tangent evaluations here for the same failures.)
+    fn solve_line_search<S: MechanicalSystem>(
+        &mut self,
+        sys: &mut S,
+        t1: f64,
+        h: f64,
+        xn: &NodeStates,
+    ) -> Result<Option<QuadratureRates>, IntegrationError> {
+        let max_it = self.params.max_newton_iterations;
+        let constrained = sys.chain_lengths().is_some();
+        let mut prev_norm = f64::INFINITY;
+        let (mut it, mut damped) = (0, 0);
+        let mut refreshed = false;
+        sys.release_friction_lag();
+        let Some(mut power) = self.evaluate(sys, t1, h, xn) else {
+            return Ok(None);
+        };
+        sys.lag_friction();
+        let mut lag_moved = false;
+        while it < max_it {
+            it += 1;
+            self.stats.newton_iterations += 1;
+            if !self.newton_direction(sys, t1, h)? {
+                return Ok(None);
+            }
+            self.dir.copy_from_slice(&self.rhs);
+            let norm = self.correction_norm();
+            if !norm.is_finite() {
+                return Ok(None);
+            }
+            let converged = if lag_moved {
+                norm < self.params.newton_tolerance
+            } else {
+                newton::converged(it, norm, prev_norm, self.params.newton_tolerance)
+            };
+            self.base.clone_from(&self.trial);
+            self.base_lambda.clone_from(&self.lambda);
+            if converged {
+                self.move_along(1.0, constrained);
+                Self::set_rates(&mut self.trial, xn, h);
+                return Ok(Some(power));
+            }
+            let g0 = self.slope();
+            let Some((s, p)) = self.line_search(sys, t1, h, xn, g0, constrained) else {
+                return Ok(None);
+            };
+            power = p;
+            let dp = sys.relag_friction(&mut self.relag_f, &mut self.relag_tau);
+            power[0] += dp;
+            lag_moved = false;
+            for i in 0..self.n {
+                self.f[i] += self.relag_f[i];
+                self.tau[i] += self.relag_tau[i];
+                lag_moved |=
+                    self.relag_f[i] != Vector3::zeros() || self.relag_tau[i] != Vector3::zeros();
+            }
+            if s < 1.0 {
+                // A shortened step is no Newton step: no rate test, its own budget, and the
+                // tangents afresh where it ended.
+                self.stats.limited_iterations += 1;
+                damped += 1;
+                if damped > MAX_DAMPED_ITERATIONS {
+                    return Ok(None);
+                }
+                it -= 1;
+                prev_norm = f64::INFINITY;
+                self.tangents_valid = false;
+                refreshed = true;
+                continue;
+            }
+            if newton::progress(it, norm / prev_norm, refreshed) == Progress::Refresh {
+                // Slow with carried-over tangents: take them afresh at the iterate. Slow with
+                // fresh ones is no failure: the line search keeps each step on the potential's
+                // way down.
+                self.tangents_valid = false;
+                refreshed = true;
+            }
+            prev_norm = norm;
+        }
+        Ok(None)
+    }
+
+    /// Weighted RMS size of the Newton correction in `dir` (positions and rotations), in units
+    /// of the error tolerance.
+    fn correction_norm(&self) -> f64 {
+        let z = Vector3::zeros();
+        let acc: f64 = (0..self.n)
+            .map(|i| {
+                let (dx, dth) = node_correction(&self.dir, i);
+                self.scales.node_sq(&dx, &dth, &z, &z, 0.0, 0.0)
+            })
+            .sum();
+        (acc / (6.0 * self.n as f64)).sqrt()
+    }
+
+    /// −Σ d·(f, τ) over the nodes' rows of `dir` and the last evaluation's loads: the slope of
+    /// the step's potential along `dir`.
+    fn slope(&self) -> f64 {
+        -(0..self.n)
+            .map(|i| {
+                let (dx, dth) = node_correction(&self.dir, i);
+                dx.dot(&self.f[i]) + dth.dot(&self.tau[i])
+            })
+            .sum::<f64>()
+    }
+
+    /// Moves `trial` (and the link tensions) to `base` + s·`dir`.
+    fn move_along(&mut self, s: f64, constrained: bool) {
+        for i in 0..self.n {
+            let (dx, dth) = node_correction(&self.dir, i);
+            self.trial.x[i] = self.base.x[i] + dx * s;
+            self.trial.r[i] = orthonormalize(&(exp_so3(&(dth * s)) * self.base.r[i]));
+            if constrained {
+                self.lambda[i] = self.base_lambda[i] + s * self.dir[7 * i + 6];
+            }
+        }
+    }
+
+    /// The line search of [`QuasiStatic::solve_line_search`] from `base` along `dir` (slope `g0`
+    /// there): moves `trial` to base + s·d with s ∈ (0, 1], its loads evaluated; returns s and
+    /// their quadrature rates, or None when no point along d could be evaluated.
+    fn line_search<S: MechanicalSystem>(
+        &mut self,
+        sys: &mut S,
+        t1: f64,
+        h: f64,
+        xn: &NodeStates,
+        g0: f64,
+        constrained: bool,
+    ) -> Option<(f64, QuadratureRates)> {
+        self.move_along(1.0, constrained);
+        let mut p = self.evaluate(sys, t1, h, xn);
+        let g1 = if p.is_some() { self.slope() } else { f64::NAN };
+        if p.is_some() && (g0 >= 0.0 || g1 <= 0.5 * g0.abs()) {
+            // Not a descent direction (leave it to the rate test), or no overshoot.
+            return p.map(|p| (1.0, p));
+        }
+        // Bracket [lo, hi] with g(lo) < 0 < g(hi); a point that cannot be evaluated counts as
+        // beyond the minimum.
+        let (mut lo, mut g_lo, mut hi, mut g_hi) = (0.0, g0, 1.0, g1);
+        let (mut s_now, mut side) = (1.0, 0i8);
+        let mut p_lo = None;
+        for _ in 0..MAX_LINE_SEARCH_EVALUATIONS {
+            let s = if g_hi.is_finite() {
+                (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
+            } else {
+                0.5 * (lo + hi)
+            };
+            let s = s.clamp(lo + 0.01 * (hi - lo), hi - 0.01 * (hi - lo));
+            self.move_along(s, constrained);
+            s_now = s;
+            self.stats.backtracks += 1;
+            p = self.evaluate(sys, t1, h, xn);
+            let g = if p.is_some() { self.slope() } else { f64::NAN };
+            if p.is_some() && g.abs() <= 0.3 * g0.abs() {
+                return p.map(|p| (s, p));
+            }
+            if p.is_some() && g < 0.0 {
+                (lo, g_lo, p_lo) = (s, g, p);
+                if side == -1 && g_hi.is_finite() {
+                    g_hi *= 0.5;
+                }
+                side = -1;
+            } else {
+                (hi, g_hi) = (s, g);
+                if side == 1 {
+                    g_lo *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        if let Some(p) = p {
+            return Some((s_now, p));
+        }
+        // The last trial could not be evaluated: back to the best point below the minimum.
+        p_lo?;
+        self.move_along(lo, constrained);
+        self.evaluate(sys, t1, h, xn).map(|p| (lo, p))
     }
 
     /// One step of size h: Ok(Some(h_next)) if accepted, Ok(None) if rejected.

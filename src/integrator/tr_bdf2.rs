@@ -1574,8 +1574,9 @@ impl TrBdf2 {
         state.t = t + h;
         sys.accept_step(state.t, &state.nodes);
         // No first-same-as-last: the final stage's accelerations satisfy the equations only to
-        // Newton's tolerance, and as the next step's first stage that residual, times the
-        // stiffness, entered the error estimate (a free falling wire took 40× more steps).
+        // Newton's tolerance. Tried twice (docs/engine.md has the counts): with the line search
+        // it cut the free wire's steps 2.4× at rtol 1e-2, but stress seed 23 (μ = 1.45, steep
+        // friction) then took 40 steps in 20 s of CPU where it takes 285.
         // Tangents are reused across steps while Newton converges well (refreshed on slow
         // convergence inside the stage solver).
         Ok(Some(h * fac.clamp(0.2, 5.0)))
