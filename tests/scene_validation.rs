@@ -330,7 +330,7 @@ fn defaults_are_applied() {
     assert_eq!(s.solver.initial_step, 1e-5);
     assert_eq!(s.solver.min_step, 1e-12);
     assert_eq!(s.solver.max_step, 1e-2);
-    assert_eq!(s.solver.max_newton_iterations, 8);
+    assert_eq!(s.solver.max_newton_iterations, 16);
     assert_eq!(s.solver.max_steps, 10_000_000);
     // inputs
     assert_eq!(s.inputs.translation, Profile::Zero {});
@@ -983,10 +983,10 @@ fn coulomb_friction_takes_c_v_and_newton_tolerance_from_the_velocity_tolerance()
 /// Guards the Newton iteration cap: 8 by default, 16 under `contact.friction: "coulomb"` where the
 /// scene gives none, and the scene's own value under either law.
 #[test]
-fn coulomb_friction_raises_the_default_newton_iterations_only() {
+fn newton_iterations_default_to_16_with_either_friction_law_and_given_ones_stay() {
     let mut v = base_json();
     set(&mut v, "/contact", json!({ "mu": 0.2 }));
-    assert_eq!(ok(&v).solver.max_newton_iterations, 8);
+    assert_eq!(ok(&v).solver.max_newton_iterations, 16);
     set(&mut v, "/contact/friction", json!("coulomb"));
     assert_eq!(ok(&v).solver.max_newton_iterations, 16);
     set(&mut v, "/solver/max_newton_iterations", json!(5));

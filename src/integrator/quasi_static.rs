@@ -18,7 +18,7 @@
 //! constraint rows G: the same block-tridiagonal 7×7 structure as TR-BDF2 and the static solver,
 //! factorised in O(n) by [`BlockTridiagonalLu`] and kept across iterations and steps while Newton
 //! converges (refreshed on slow convergence, a rejected step or a change of h). Each correction is
-//! followed by a line search on the step's potential ([`QuasiStatic::solve_line_search`]).
+//! followed by a line search on the step's potential (`QuasiStatic::solve_line_search`).
 //!
 //! Why backward Euler: it is L-stable and stiffly accurate (the equations are algebraic for every
 //! node with no damping or friction acting on it), its velocities cannot oscillate from step to

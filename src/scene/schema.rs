@@ -359,11 +359,9 @@ pub struct SolverSpec {
     pub min_step: f64,
     /// Largest step \[s\]. Default 1e-2.
     pub max_step: f64,
-    /// Newton iterations per stage ≥ 1. Default (absent) [`DEFAULT_MAX_NEWTON_ITERATIONS`], or
-    /// [`COULOMB_MAX_NEWTON_ITERATIONS`] with `contact.friction: "coulomb"`.
+    /// Newton iterations per stage ≥ 1. Default (absent) [`DEFAULT_MAX_NEWTON_ITERATIONS`].
     ///
     /// [`DEFAULT_MAX_NEWTON_ITERATIONS`]: crate::scene::DEFAULT_MAX_NEWTON_ITERATIONS
-    /// [`COULOMB_MAX_NEWTON_ITERATIONS`]: crate::scene::COULOMB_MAX_NEWTON_ITERATIONS
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_newton_iterations: Option<usize>,
     /// Step budget ≥ 1. Default 10 000 000.

@@ -9,8 +9,8 @@ use super::schema::{
 use super::validated::{
     coulomb_c_v, ContactParams, ContactPoints, FidelityParams, Friction, InputSpec, Method,
     PlatformParams, SolverParams, StageSolver, TipParams, TipSpring, TubeParams, ValidatedScene,
-    WireParams, COULOMB_MAX_NEWTON_ITERATIONS, COULOMB_NEWTON_TOLERANCE_FACTOR,
-    DEFAULT_MAX_NEWTON_ITERATIONS, DEFAULT_NEWTON_TOLERANCE,
+    WireParams, COULOMB_NEWTON_TOLERANCE_FACTOR, DEFAULT_MAX_NEWTON_ITERATIONS,
+    DEFAULT_NEWTON_TOLERANCE,
 };
 use crate::geometry::{Centerline, GeometryError, SegmentSpec};
 use crate::inputs::Profile;
@@ -101,7 +101,7 @@ impl Scene {
             inputs: validate_inputs(&self.inputs)?,
         };
         scene.fidelity = super::fidelity::resolve(&self.fidelity, &scene)?;
-        resolve_coulomb(&mut scene, self.solver.max_newton_iterations.is_none())?;
+        resolve_coulomb(&mut scene)?;
         Ok(scene)
     }
 }
@@ -573,10 +573,9 @@ fn validate_contact(c: &ContactSpec) -> Result<ContactParams> {
 /// its step at the first reversal (measured on the long-entry capstan scene).
 ///
 /// Everything the Coulomb law sets, in one place: that check, c_v = [`coulomb_c_v`] of the
-/// validated velocity tolerance, the tighter Newton tolerance
-/// ([`COULOMB_NEWTON_TOLERANCE_FACTOR`]) and, where the scene gives no
-/// `solver.max_newton_iterations` (`default_iterations`), [`COULOMB_MAX_NEWTON_ITERATIONS`].
-fn resolve_coulomb(scene: &mut ValidatedScene, default_iterations: bool) -> Result<()> {
+/// validated velocity tolerance and the tighter Newton tolerance
+/// ([`COULOMB_NEWTON_TOLERANCE_FACTOR`]).
+fn resolve_coulomb(scene: &mut ValidatedScene) -> Result<()> {
     if scene.contact.friction != Friction::Coulomb {
         return Ok(());
     }
@@ -599,9 +598,6 @@ fn resolve_coulomb(scene: &mut ValidatedScene, default_iterations: bool) -> Resu
         None => {
             scene.contact.c_v = coulomb_c_v(scene.solver.atol_velocity);
             scene.solver.newton_tolerance *= COULOMB_NEWTON_TOLERANCE_FACTOR;
-            if default_iterations {
-                scene.solver.max_newton_iterations = COULOMB_MAX_NEWTON_ITERATIONS;
-            }
             Ok(())
         }
     }

@@ -200,15 +200,15 @@ pub const DEFAULT_NEWTON_TOLERANCE: f64 = 0.05;
 /// instead of 688.
 pub const COULOMB_NEWTON_TOLERANCE_FACTOR: f64 = 0.01;
 
-/// Newton iterations per stage when the scene gives none (`solver.max_newton_iterations`).
-pub const DEFAULT_MAX_NEWTON_ITERATIONS: usize = 8;
-
-/// The same with `contact.friction: "coulomb"`: a point crossing the law's 1e-5 m/s-wide
-/// transition at a stroke reversal takes damped line-search steps inside it. Measured with
-/// `wire_sim`, 3 s (docs/benchmarks.md, "Coulomb friction"): 8 → 16 iterations cut the Newton
-/// failures of the default scene from 245 to 53 and of the long-entry capstan from 266 to 34 at
-/// the same number of Newton iterations in all; 24 gave 53 and 39.
-pub const COULOMB_MAX_NEWTON_ITERATIONS: usize = 16;
+/// Newton iterations per stage when the scene gives none (`solver.max_newton_iterations`). Every
+/// Newton step is followed by a line search on the stage's potential, so more iterations cannot
+/// diverge; the failures left at 8 were stages still converging. Measured with `wire_sim` at rtol
+/// 1e-2 / 1e-3 / 1e-4 (docs/engine.md): 8 → 16 took the Newton failures of the chapter-2 arc
+/// insertion from 119 / 15 / 10 to 0 / 0 / 0, of the free wire from 2 / 5 / 1 to 0, of the
+/// quasi-static chapter-4 translation from 0 / 3 / 7 to 0 / 0 / 1, at the same number of Newton
+/// iterations in all to 3 %. The Coulomb law (`contact.friction: "coulomb"`) had taken 16 on its
+/// own before: 8 → 16 cut the default scene's failures from 245 to 53 there, and 24 gave 53.
+pub const DEFAULT_MAX_NEWTON_ITERATIONS: usize = 16;
 
 /// How the implicit method (TR-BDF2) solves each stage's nonlinear equations.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
