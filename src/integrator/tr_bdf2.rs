@@ -49,6 +49,10 @@ const MAX_DAMPED_ITERATIONS: usize = 12;
 const STALE_TANGENT_RATE: f64 = 0.15;
 /// Residual evaluations of one line search.
 const MAX_LINE_SEARCH_EVALUATIONS: usize = 8;
+/// Correction norm (in units of the error tolerance) above which a direction along stale
+/// tangents that is not downhill makes the stage solver take all tangents afresh before moving.
+/// Below it the correction is within the error tolerance and the sign of the slope is noise.
+const UPHILL_REFRESH_NORM: f64 = 1.0;
 /// Newton iterations per stage whose correction the system may shorten (its trust region), on
 /// top of `max_newton_iterations`.
 const MAX_LIMITED_ITERATIONS: usize = 12;
@@ -1232,7 +1236,7 @@ impl TrBdf2 {
                 return Ok(true);
             }
             let g0 = self.directional_derivative();
-            if g0 >= 0.0 && !fresh {
+            if g0 >= 0.0 && !fresh && norm > UPHILL_REFRESH_NORM {
                 // Uphill along stale tangents: no step along them, all of them afresh here.
                 self.tangents_valid = false;
                 refresh.all = true;
