@@ -1,6 +1,7 @@
 //! The Newton convergence monitor shared by the implicit steppers ([`super::tr_bdf2`],
 //! [`super::quasi_static`]). Norms are weighted RMS norms of the correction in units of the error
-//! tolerance (dimensionless); the rate is the ratio of successive norms.
+//! tolerance (dimensionless); the rate is the ratio of successive norms. Also the line search
+//! both steppers follow each Newton direction with ([`line_search`]).
 
 /// True when iteration `it` (1-based) with correction `norm` has converged: the norm is below
 /// `tol` ([`crate::scene::SolverParams::newton_tolerance`]), or (from the second iteration on,
@@ -33,5 +34,99 @@ pub(crate) fn progress(it: usize, rate: f64, refreshed: bool) -> Progress {
         }
     } else {
         Progress::Continue
+    }
+}
+
+/// The exact line search of the implicit steppers' Newton iterations on their potential, along
+/// a direction d from an iterate y with slope g0 = g(0) there: `slope_at(s)` moves the iterate
+/// to y + s·d, evaluates it and returns the potential's slope g(s) there (None: the point cannot
+/// be evaluated). The full step is taken when g0 ≥ 0 (not a descent direction: stale or
+/// non-symmetric tangents, left to the rate test) or when it does not overshoot the minimum
+/// (g(1) ≤ ½|g0|); otherwise the root of g in (0, 1) is bracketed and found by the Illinois
+/// method (regula falsi, halving the weight of an end kept twice) to |g| ≤ 0.3·|g0|, in at most
+/// `max_evaluations` more evaluations; a point that cannot be evaluated counts as beyond the
+/// minimum. Returns the s the iterate was left at, its last evaluation being there; None when no
+/// point along d could be evaluated.
+pub(crate) fn line_search(
+    g0: f64,
+    max_evaluations: usize,
+    mut slope_at: impl FnMut(f64) -> Option<f64>,
+) -> Option<f64> {
+    let g1 = slope_at(1.0);
+    if let Some(g) = g1 {
+        if g0 >= 0.0 || g <= 0.5 * g0.abs() {
+            return Some(1.0);
+        }
+    }
+    // Bracket [lo, hi] with g(lo) < 0 < g(hi).
+    let (mut lo, mut g_lo) = (0.0, g0);
+    let (mut hi, mut g_hi) = (1.0, g1.unwrap_or(f64::NAN));
+    let (mut s_now, mut last, mut side) = (1.0, g1, 0i8);
+    for _ in 0..max_evaluations {
+        let s = if g_hi.is_finite() {
+            (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
+        } else {
+            0.5 * (lo + hi)
+        };
+        let s = s.clamp(lo + 0.01 * (hi - lo), hi - 0.01 * (hi - lo));
+        s_now = s;
+        last = slope_at(s);
+        match last {
+            Some(g) if g.abs() <= 0.3 * g0.abs() => return Some(s),
+            Some(g) if g < 0.0 => {
+                (lo, g_lo) = (s, g);
+                if side == -1 && g_hi.is_finite() {
+                    g_hi *= 0.5;
+                }
+                side = -1;
+            }
+            _ => {
+                (hi, g_hi) = (s, last.unwrap_or(f64::NAN));
+                if side == 1 {
+                    g_lo *= 0.5;
+                }
+                side = 1;
+            }
+        }
+    }
+    if last.is_some() {
+        return Some(s_now);
+    }
+    // The last trial could not be evaluated: back to the best point below the minimum.
+    if lo == 0.0 {
+        return None;
+    }
+    slope_at(lo).map(|_| lo)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The slope of the potential ½(s − m)² + c·ln cosh(k(s − m)) along d, minimum at s = m.
+    fn slope(m: f64, s: f64) -> f64 {
+        (s - m) + 3.0 * (50.0 * (s - m)).tanh()
+    }
+
+    #[test]
+    fn line_search_takes_the_full_step_without_overshoot() {
+        assert_eq!(
+            line_search(slope(2.0, 0.0), 8, |s| Some(slope(2.0, s))),
+            Some(1.0)
+        );
+    }
+
+    #[test]
+    fn line_search_stops_near_the_minimum_when_the_full_step_overshoots() {
+        let s = line_search(slope(0.3, 0.0), 8, |s| Some(slope(0.3, s))).unwrap();
+        assert!(slope(0.3, s).abs() <= 0.3 * slope(0.3, 0.0).abs(), "s {s}");
+        assert!((s - 0.3).abs() < 0.01, "s {s}");
+    }
+
+    #[test]
+    fn line_search_treats_points_it_cannot_evaluate_as_beyond_the_minimum() {
+        let s = line_search(slope(0.3, 0.0), 8, |s| (s < 0.5).then(|| slope(0.3, s))).unwrap();
+        assert!((s - 0.3).abs() < 0.01, "s {s}");
+        assert_eq!(line_search(-1.0, 8, |_| None), None);
     }
 }

@@ -543,54 +543,16 @@ impl QuasiStatic {
         g0: f64,
         constrained: bool,
     ) -> Option<(f64, QuadratureRates)> {
-        self.move_along(1.0, constrained);
-        let mut p = self.evaluate(sys, t1, h, xn);
-        let g1 = if p.is_some() { self.slope() } else { f64::NAN };
-        if p.is_some() && (g0 >= 0.0 || g1 <= 0.5 * g0.abs()) {
-            // Not a descent direction (leave it to the rate test), or no overshoot.
-            return p.map(|p| (1.0, p));
-        }
-        // Bracket [lo, hi] with g(lo) < 0 < g(hi); a point that cannot be evaluated counts as
-        // beyond the minimum.
-        let (mut lo, mut g_lo, mut hi, mut g_hi) = (0.0, g0, 1.0, g1);
-        let (mut s_now, mut side) = (1.0, 0i8);
-        let mut p_lo = None;
-        for _ in 0..MAX_LINE_SEARCH_EVALUATIONS {
-            let s = if g_hi.is_finite() {
-                (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
-            } else {
-                0.5 * (lo + hi)
-            };
-            let s = s.clamp(lo + 0.01 * (hi - lo), hi - 0.01 * (hi - lo));
+        let mut power = None;
+        let s = newton::line_search(g0, MAX_LINE_SEARCH_EVALUATIONS, |s| {
             self.move_along(s, constrained);
-            s_now = s;
-            self.stats.backtracks += 1;
-            p = self.evaluate(sys, t1, h, xn);
-            let g = if p.is_some() { self.slope() } else { f64::NAN };
-            if p.is_some() && g.abs() <= 0.3 * g0.abs() {
-                return p.map(|p| (s, p));
+            if s < 1.0 {
+                self.stats.backtracks += 1;
             }
-            if p.is_some() && g < 0.0 {
-                (lo, g_lo, p_lo) = (s, g, p);
-                if side == -1 && g_hi.is_finite() {
-                    g_hi *= 0.5;
-                }
-                side = -1;
-            } else {
-                (hi, g_hi) = (s, g);
-                if side == 1 {
-                    g_lo *= 0.5;
-                }
-                side = 1;
-            }
-        }
-        if let Some(p) = p {
-            return Some((s_now, p));
-        }
-        // The last trial could not be evaluated: back to the best point below the minimum.
-        p_lo?;
-        self.move_along(lo, constrained);
-        self.evaluate(sys, t1, h, xn).map(|p| (lo, p))
+            power = Some(self.evaluate(sys, t1, h, xn)?);
+            Some(self.slope())
+        })?;
+        power.map(|p| (s, p))
     }
 
     /// One step of size h: Ok(Some(h_next)) if accepted, Ok(None) if rejected.

@@ -1314,71 +1314,17 @@ impl TrBdf2 {
         constrained: bool,
         g0: f64,
     ) -> Result<f64, IntegrationError> {
-        Self::move_stage(stage, &self.dir, 1.0, constrained);
-        let mut ok = self.stage_residual(sys, stage, t_stage, geometry);
-        if ok && (g0 >= 0.0 || self.directional_derivative() <= 0.5 * g0.abs()) {
-            // Not a descent direction (stale or non-symmetric tangents: leave it to the rate
-            // test), or no overshoot: the full step.
-            return Ok(1.0);
-        }
-        // Bracket [lo, hi] with g(lo) < 0 < g(hi); a point that cannot be evaluated counts as
-        // beyond the minimum.
-        let (mut lo, mut g_lo) = (0.0, g0);
-        let (mut hi, mut g_hi) = (
-            1.0,
-            if ok {
-                self.directional_derivative()
-            } else {
-                f64::NAN
-            },
-        );
-        let mut s_now = 1.0;
-        let mut side = 0i8;
-        for _ in 0..MAX_LINE_SEARCH_EVALUATIONS {
-            let s = if g_hi.is_finite() {
-                // Illinois: regula falsi, halving the weight of an end kept twice.
-                (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
-            } else {
-                0.5 * (lo + hi)
-            };
-            let s = s.clamp(lo + 0.01 * (hi - lo), hi - 0.01 * (hi - lo));
+        let mut s_now = 0.0;
+        let s = newton::line_search(g0, MAX_LINE_SEARCH_EVALUATIONS, |s| {
             Self::move_stage(stage, &self.dir, s - s_now, constrained);
             s_now = s;
-            self.stats.backtracks += 1;
-            ok = self.stage_residual(sys, stage, t_stage, geometry);
-            let g = if ok {
-                self.directional_derivative()
-            } else {
-                f64::NAN
-            };
-            if ok && g.abs() <= 0.3 * g0.abs() {
-                return Ok(s);
+            if s < 1.0 {
+                self.stats.backtracks += 1;
             }
-            if ok && g < 0.0 {
-                lo = s;
-                g_lo = g;
-                if side == -1 && g_hi.is_finite() {
-                    g_hi *= 0.5;
-                }
-                side = -1;
-            } else {
-                hi = s;
-                g_hi = g;
-                if side == 1 {
-                    g_lo *= 0.5;
-                }
-                side = 1;
-            }
-        }
-        if ok {
-            return Ok(s_now);
-        }
-        // The last trial could not be evaluated: go back to the best point below the minimum.
-        Self::move_stage(stage, &self.dir, lo - s_now, constrained);
-        if lo == 0.0 || !self.stage_residual(sys, stage, t_stage, geometry) {
-            return Ok(0.0);
-        }
-        Ok(lo)
+            self.stage_residual(sys, stage, t_stage, geometry)
+                .then(|| self.directional_derivative())
+        });
+        Ok(s.unwrap_or(0.0))
     }
 
     /// One TR-BDF2 step of size h from `state`. Ok(Some(h_next)) if accepted (state advanced),
