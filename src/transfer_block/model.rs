@@ -118,6 +118,9 @@ pub struct Chain {
     /// Σ T_p and Σ T_c over the bends \[N·m\] (the whipping torques' amplitudes).
     anisotropy_torque: f64,
     precurvature_torque: f64,
+    /// The largest ∂σ_trial/∂x_out \[1/m\] and ∂σ_trial/∂θ_out \[1/rad\] over the elements: the
+    /// residuals' weights in the Newton iteration's norm.
+    residual_weight: [f64; 2],
 }
 
 /// Maxwell-slip elements along each arc: a reversal starts at the proximal end and runs toward
@@ -191,10 +194,15 @@ impl Capstan {
 
 /// Largest sub-step of the quasi-static solve \[s\]: a longer communication step is divided.
 pub const MAX_SUBSTEP: f64 = 1e-3;
-/// The Newton iteration's tolerance on both residuals (\[m\] and \[rad\]), and what it accepts
-/// where the line search stalls at rounding level.
-const TOLERANCE: f64 = 1e-12;
-const ACCEPTABLE: f64 = 1e-10;
+/// The Newton iteration's tolerance, and what it accepts where the line search stalls at rounding
+/// level: on the change of the elements' friction states (dimensionless) that the residuals' tip
+/// errors would make, |r_x|·max w/δ_a and |r_φ|·max r_o/δ_c (see [`Chain::residual_weight`]).
+/// On the default scene 1e-7 is 3e-12 m and 6e-8 rad.
+const TOLERANCE: f64 = 1e-7;
+const ACCEPTABLE: f64 = 1e-5;
+/// A step with the kept Jacobian must reduce the residual's norm at least by this factor, or the
+/// Jacobian is taken afresh (Newton from a good start gains orders of magnitude per step).
+const CHORD_CONTRACTION: f64 = 0.1;
 /// Newton iterations per solve before the increment is halved.
 const MAX_ITERATIONS: usize = 40;
 /// Halvings of an increment before the solve looks for the branch a fold jumps to.
@@ -232,6 +240,8 @@ fn tanh(x: f64) -> f64 {
 pub struct Workspace {
     current: Vec<[f64; 2]>,
     trial: Vec<[f64; 2]>,
+    root_current: Vec<f64>,
+    root_trial: Vec<f64>,
     next: Option<ChainState>,
     pub(super) f_in: f64,
 }
@@ -272,7 +282,7 @@ impl Element {
     /// accuracy*).
     #[inline]
     #[allow(clippy::needless_range_loop)]
-    fn pass(&self, s: [f64; 2], ds: [[f64; 2]; 2], run: &mut Running) {
+    fn pass<const DERIVATIVES: bool>(&self, s: [f64; 2], ds: [[f64; 2]; 2], run: &mut Running) {
         // cos ψ and its derivative in σ_c; σ_a·cos ψ, the axial friction's share.
         let (tilt, dtilt) = if s[1] == 0.0 {
             (1.0, 0.0)
@@ -296,6 +306,10 @@ impl Element {
         let normal = (mean.max(0.0) * self.wrap + self.bending_normal) * tilt;
         run.torque += self.mu_radius * normal * s[1];
         run.path += self.compliance * mean;
+        if !DERIVATIVES {
+            run.t = t_prox;
+            return;
+        }
         for j in 0..2 {
             // a = −μεθ·σ_a·cos ψ.
             let dsa = ds[0][j] * tilt + s[0] * dtilt * ds[1][j];
@@ -329,9 +343,16 @@ impl Element {
 /// Where the one-dimensional root has tanh x = 1 (in f64: sliding faster than about 19/c_v, most
 /// of a stroke) it is x = (|σ_trial| − 1)/a exactly and the return is σ_trial/|σ_trial|: no tanh
 /// is evaluated.
-fn creep_return(trial: [f64; 2], d: [f64; 2], a: [f64; 2]) -> ([f64; 2], [[f64; 2]; 2]) {
+fn creep_return(
+    trial: [f64; 2],
+    d: [f64; 2],
+    a: [f64; 2],
+    guess: f64,
+    jacobian: bool,
+) -> ([f64; 2], [[f64; 2]; 2], f64) {
     if !(a[0] > 0.0 && a[1] > 0.0 && a[0].is_finite() && a[1].is_finite()) {
-        return coulomb_return(trial, d);
+        let (s, j) = coulomb_return(trial, d);
+        return (s, j, f64::NAN);
     }
     let q = [trial[0] * trial[0], trial[1] * trial[1]];
     let n2 = q[0] + q[1];
@@ -340,6 +361,7 @@ fn creep_return(trial: [f64; 2], d: [f64; 2], a: [f64; 2]) -> ([f64; 2], [[f64; 
         return (
             trial,
             [[1.0 / (1.0 + a[0]), 0.0], [0.0, 1.0 / (1.0 + a[1])]],
+            0.0,
         );
     }
     let nt = n2.sqrt();
@@ -357,7 +379,7 @@ fn creep_return(trial: [f64; 2], d: [f64; 2], a: [f64; 2]) -> ([f64; 2], [[f64; 
             } else {
                 [[other, 0.0], [0.0, 0.0]]
             };
-            return ([trial[0] / nt, trial[1] / nt], jac);
+            return ([trial[0] / nt, trial[1] / nt], jac, (nt - 1.0) / a[k]);
         }
     }
     // The one-dimensional root with the share-weighted a: tanh x + a·x = |σ_trial|.
@@ -366,9 +388,17 @@ fn creep_return(trial: [f64; 2], d: [f64; 2], a: [f64; 2]) -> ([f64; 2], [[f64; 
     // TANH_IS_ONE it is the root; Halley's iteration on the concave function reaches it from
     // there in about three steps (Newton's took four or five).
     let lower = (nt / (1.0 + a1)).max((nt - 1.0) / a1);
-    let mut x = lower;
+    let warm = guess > 0.0 && guess.is_finite();
+    let mut x = if warm && one_direction && guess < TANH_IS_ONE {
+        guess.max(lower)
+    } else {
+        lower
+    };
     let mut t = tanh(x);
-    if x < TANH_IS_ONE {
+    if warm && !one_direction {
+        x = guess;
+        t = tanh(x);
+    } else if x < TANH_IS_ONE {
         for _ in 0..12 {
             let h = t + a1 * x - nt;
             if h.abs() < 1e-14 * nt {
@@ -376,8 +406,10 @@ fn creep_return(trial: [f64; 2], d: [f64; 2], a: [f64; 2]) -> ([f64; 2], [[f64; 
             }
             // f'' = −2t·(1 − t²). A Halley step may pass the root, and the step back from
             // above may land below the start: kept at or above it (so x ≥ 0, as tanh wants).
-            x = (x - halley_step(h, 1.0 - t * t + a1, -2.0 * t * (1.0 - t * t))).max(lower);
-            t = tanh(x);
+            let xn = (x - halley_step(h, 1.0 - t * t + a1, -2.0 * t * (1.0 - t * t))).max(lower);
+            if settled(&mut x, &mut t, xn) {
+                break;
+            }
         }
     }
     let sigma = if one_direction {
@@ -418,12 +450,14 @@ fn creep_return(trial: [f64; 2], d: [f64; 2], a: [f64; 2]) -> ([f64; 2], [[f64; 
             }
             // Bisection where the step would leave the bracket.
             let xn = x - halley_step(h, dh, d2h);
-            x = if dh < 0.0 && xn > lo && xn < hi {
-                xn
+            if dh < 0.0 && xn > lo && xn < hi {
+                if settled(&mut x, &mut t, xn) {
+                    break;
+                }
             } else {
-                0.5 * (lo + hi)
-            };
-            t = tanh(x);
+                x = 0.5 * (lo + hi);
+                t = tanh(x);
+            }
             if hi - lo < 1e-15 * hi {
                 break;
             }
@@ -447,25 +481,44 @@ fn creep_return(trial: [f64; 2], d: [f64; 2], a: [f64; 2]) -> ([f64; 2], [[f64; 
     } else {
         a
     };
-    let g = [t + a_eff[0] * x, t + a_eff[1] * x];
+    if !jacobian {
+        return (sigma, [[0.0; 2]; 2], x);
+    }
+    // (Three divisions: 1/g_i and 1/∂H/∂x.)
+    let inv_g = [1.0 / (t + a_eff[0] * x), 1.0 / (t + a_eff[1] * x)];
     let dt_dx = 1.0 - t * t;
     let mut dh = 0.0;
     for i in 0..2 {
-        dh -= 2.0 * q[i] * (dt_dx + a_eff[i]) / (g[i] * g[i] * g[i]);
+        dh -= 2.0 * q[i] * (dt_dx + a_eff[i]) * inv_g[i] * inv_g[i] * inv_g[i];
     }
+    let inv_dh = if dh < 0.0 { 1.0 / dh } else { 0.0 };
     let mut jac = [[0.0; 2]; 2];
     for i in 0..2 {
-        let ds_dx = trial[i] * a_eff[i] * (dt_dx * x - t) / (g[i] * g[i]);
+        let ds_dx = trial[i] * a_eff[i] * (dt_dx * x - t) * inv_g[i] * inv_g[i];
         for j in 0..2 {
-            let dx_dtrial = if dh < 0.0 {
-                2.0 * trial[j] / (g[j] * g[j] * dh)
-            } else {
-                0.0
-            };
-            jac[i][j] = if i == j { t / g[i] } else { 0.0 } - ds_dx * dx_dtrial;
+            let dx_dtrial = 2.0 * trial[j] * inv_g[j] * inv_g[j] * inv_dh;
+            jac[i][j] = if i == j { t * inv_g[i] } else { 0.0 } - ds_dx * dx_dtrial;
         }
     }
-    (sigma, jac)
+    (sigma, jac, x)
+}
+
+/// Moves a root iteration's (x, t = tanh x) to `xn`, the point after a Halley step: true when the
+/// step was below 1e-6·x, which Halley's cubic convergence puts within about 1e-18·x of the
+/// root, so the iteration ends there with tanh xn by its Taylor series about x to second order
+/// (t + (1 − t²)·(δ − t·δ²), the first term left out ~δ³ below 1e-16 here) instead of one more
+/// `tanh`.
+#[inline]
+fn settled(x: &mut f64, t: &mut f64, xn: f64) -> bool {
+    let step = xn - *x;
+    let done = step.abs() <= 1e-6 * *x;
+    if done {
+        *t += (1.0 - *t * *t) * (step - *t * step * step);
+    } else {
+        *t = tanh(xn);
+    }
+    *x = xn;
+    done
 }
 
 /// The correction of one step on the root of f with value `f`, slope `d1` and curvature `d2`
@@ -585,7 +638,11 @@ impl Chain {
                 before += c;
             }
         }
+        let residual_weight = elements.iter().fold([0.0f64; 2], |m, e| {
+            [m[0].max(e.trial_slope[0]), m[1].max(e.trial_slope[1])]
+        });
         let mut chain = Chain {
+            residual_weight,
             anisotropy_torque: blocks.iter().map(|b| b.anisotropy_torque).sum(),
             precurvature_torque: blocks.iter().map(|b| b.precurvature_torque).sum(),
             blocks,
@@ -624,6 +681,8 @@ impl Chain {
         Workspace {
             current: vec![[0.0; 2]; self.elements.len()],
             trial: vec![[0.0; 2]; self.elements.len()],
+            root_current: vec![0.0; self.elements.len()],
+            root_trial: vec![0.0; self.elements.len()],
             next: None,
             f_in: 0.0,
         }
@@ -663,7 +722,7 @@ impl Chain {
             dpath: [0.0; 2],
         };
         for (e, s) in self.elements.iter().zip(sigma).rev() {
-            e.pass(*s, [[0.0; 2]; 2], &mut run);
+            e.pass::<false>(*s, [[0.0; 2]; 2], &mut run);
         }
         run
     }
@@ -680,7 +739,7 @@ impl Chain {
     /// velocity: σ_a = v_a/√(v_a² + v_c²), the ζ of Eq. 5.14. Circumferentially the elastic part
     /// is the wire rolling up the tube wall before it slides.
     #[allow(clippy::too_many_arguments)]
-    fn evaluate(
+    fn evaluate<const JACOBIAN: bool>(
         &self,
         st: &ChainState,
         x_in: f64,
@@ -688,7 +747,9 @@ impl Chain {
         x: f64,
         phi: f64,
         dt: f64,
+        guess: Option<&[f64]>,
         sigma: &mut [[f64; 2]],
+        roots: &mut [f64],
     ) -> Evaluation {
         let (dx_in, dx, dphi) = (x_in - st.x_in, x - st.x_out, phi - st.theta_out);
         let mut run = Running {
@@ -699,17 +760,30 @@ impl Chain {
             path: 0.0,
             dpath: [0.0; 2],
         };
-        for ((e, old), new) in self.elements.iter().zip(&st.sigma).zip(sigma).rev() {
+        for (i, ((e, old), new)) in self
+            .elements
+            .iter()
+            .zip(&st.sigma)
+            .zip(sigma)
+            .enumerate()
+            .rev()
+        {
             let d = e.presliding;
             let du = (1.0 - e.weight) * dx_in + e.weight * dx;
             let trial = [old[0] + du / d[0], old[1] + e.wire_radius * dphi / d[1]];
             let a = [dt * e.creep_rate[0], dt * e.creep_rate[1]];
-            let (s, j) = creep_return(trial, d, a);
-            // ∂σ_trial/∂x = (w/δ_a, 0), ∂σ_trial/∂φ = (0, r_o/δ_c).
-            let [tx, tp] = e.trial_slope;
-            let ds = [[j[0][0] * tx, j[0][1] * tp], [j[1][0] * tx, j[1][1] * tp]];
+            let g = guess.map_or(f64::NAN, |g| g[i]);
+            let (s, j, root) = creep_return(trial, d, a, g, JACOBIAN);
+            roots[i] = root;
             *new = s;
-            e.pass(s, ds, &mut run);
+            if JACOBIAN {
+                // ∂σ_trial/∂x = (w/δ_a, 0), ∂σ_trial/∂φ = (0, r_o/δ_c).
+                let [tx, tp] = e.trial_slope;
+                let ds = [[j[0][0] * tx, j[0][1] * tp], [j[1][0] * tx, j[1][1] * tp]];
+                e.pass::<true>(s, ds, &mut run);
+            } else {
+                e.pass::<false>(s, [[0.0; 2]; 2], &mut run);
+            }
         }
         let k_t = self.torsional_stiffness;
         let m_el = k_t * (th_in - phi);
@@ -732,9 +806,11 @@ impl Chain {
     }
 
     /// Solves one increment of the inputs by damped Newton; None when it does not converge.
-    /// Starting from the tip's own motion over the last sub-step carried on (it needs 2.1 chain
-    /// evaluations per step on the translation sine, 2.6 on the rotation sine, against 2.2 and
-    /// 3.0 with the tip following the input's increment), then from the tip at rest; or, with
+    /// Starting from the tip's own motion over the last sub-step carried on (on the default
+    /// scene it needs 2.2 chain evaluations per 1 ms step on the translation sine, 2.0 on the
+    /// rotation sine and 2.4 on both, one of them with the Jacobian; with the earlier tolerance
+    /// of 1e-12 on both residuals in m and rad, 2.1 and 2.9 on translation and rotation, and 2.2
+    /// and 3.0 with the tip following the input's increment), then from the tip at rest; or, with
     /// `snap`, from tip angles beyond the current one toward the input's (the branch a folded
     /// equilibrium jumps to). On Some, `ws.current` holds the friction states at the solution.
     #[allow(clippy::too_many_arguments)]
@@ -763,7 +839,11 @@ impl Chain {
     }
 
     /// Damped Newton from (x0, φ0) with the analytic Jacobian (the creep returns' derivatives by
-    /// the implicit function theorem, carried through the capstan from the tip back).
+    /// the implicit function theorem, carried through the capstan from the tip back), taken at
+    /// the start and kept while it serves: the later evaluations compute the residual alone
+    /// (most solves end at the second, whose Jacobian would go unused), and the Jacobian is
+    /// taken afresh at the current point where a step with the kept one is not accepted at full
+    /// length or reduces the residual by less than [`CHORD_CONTRACTION`].
     #[allow(clippy::too_many_arguments)]
     fn newton(
         &self,
@@ -776,14 +856,27 @@ impl Chain {
         ws: &mut Workspace,
     ) -> Option<(f64, f64, Evaluation)> {
         let (mut x, mut phi) = (x0, phi0);
-        let mut ev = self.evaluate(st, x_in, th_in, x, phi, dt, &mut ws.current);
-        let norm = |r: &[f64; 2]| r[0].abs().max(r[1].abs());
+        let mut ev = self.evaluate::<true>(
+            st,
+            x_in,
+            th_in,
+            x,
+            phi,
+            dt,
+            None,
+            &mut ws.current,
+            &mut ws.root_current,
+        );
+        let mut jacobian = ev.jacobian;
+        let mut fresh = true;
+        let [w_x, w_phi] = self.residual_weight;
+        let norm = |r: &[f64; 2]| (r[0] * w_x).abs().max((r[1] * w_phi).abs());
         for _ in 0..MAX_ITERATIONS {
             let r = ev.r;
             if norm(&r) < TOLERANCE {
                 return Some((x, phi, ev));
             }
-            let j = ev.jacobian;
+            let j = jacobian;
             let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
             if !(det.is_finite() && det.abs() > 1e-300) {
                 return None;
@@ -791,19 +884,52 @@ impl Chain {
             let dx = -(j[1][1] * r[0] - j[0][1] * r[1]) / det;
             let dp = -(j[0][0] * r[1] - j[1][0] * r[0]) / det;
             let mut lambda = 1.0;
-            loop {
+            let accepted = loop {
                 let (xt, pt) = (x + lambda * dx, phi + lambda * dp);
-                let et = self.evaluate(st, x_in, th_in, xt, pt, dt, &mut ws.trial);
-                if norm(&et.r).is_finite() && norm(&et.r) < (1.0 - 0.25 * lambda) * norm(&r) {
+                let et = self.evaluate::<false>(
+                    st,
+                    x_in,
+                    th_in,
+                    xt,
+                    pt,
+                    dt,
+                    Some(&ws.root_current),
+                    &mut ws.trial,
+                    &mut ws.root_trial,
+                );
+                let n = norm(&et.r);
+                if n.is_finite() && n < (1.0 - 0.25 * lambda) * norm(&r) {
                     (x, phi, ev) = (xt, pt, et);
                     std::mem::swap(&mut ws.current, &mut ws.trial);
-                    break;
+                    std::mem::swap(&mut ws.root_current, &mut ws.root_trial);
+                    break lambda == 1.0 && n <= CHORD_CONTRACTION * norm(&r);
+                }
+                if !fresh {
+                    // The kept Jacobian no longer serves: it is taken here afresh.
+                    break false;
                 }
                 lambda *= 0.5;
                 if lambda < 1e-6 {
                     // Stalled at rounding level: good enough when it is small.
                     return (norm(&r) < ACCEPTABLE).then_some((x, phi, ev));
                 }
+            };
+            fresh = false;
+            if !accepted && norm(&ev.r) >= TOLERANCE {
+                ev = self.evaluate::<true>(
+                    st,
+                    x_in,
+                    th_in,
+                    x,
+                    phi,
+                    dt,
+                    Some(&ws.root_current),
+                    &mut ws.current,
+                    &mut ws.root_trial,
+                );
+                std::mem::swap(&mut ws.root_current, &mut ws.root_trial);
+                jacobian = ev.jacobian;
+                fresh = true;
             }
         }
         (norm(&ev.r) < ACCEPTABLE).then_some((x, phi, ev))
@@ -860,9 +986,11 @@ impl Chain {
         ws: &mut Workspace,
     ) -> Result<(), String> {
         let n = self.elements.len();
-        if ws.current.len() != n || ws.trial.len() != n {
+        if ws.current.len() != n || ws.trial.len() != n || ws.root_current.len() != n {
             ws.current.resize(n, [0.0; 2]);
             ws.trial.resize(n, [0.0; 2]);
+            ws.root_current.resize(n, 0.0);
+            ws.root_trial.resize(n, 0.0);
         }
         if let Some((x, phi, ev)) = self.solve(st, x_in, th_in, dt, false, ws) {
             self.commit(st, x_in, th_in, x, phi, dt, &ev, ws);
@@ -1123,7 +1251,14 @@ mod tests {
             let mut s = [0.0, 0.0];
             for _ in 0..20_000 {
                 let trial = [s[0] + v * 0.6 * dt / d[0], s[1] + v * 0.8 * dt / d[1]];
-                s = creep_return(trial, d, [dt / (c_v * d[0]), dt / (c_v * d[1])]).0;
+                s = creep_return(
+                    trial,
+                    d,
+                    [dt / (c_v * d[0]), dt / (c_v * d[1])],
+                    f64::NAN,
+                    true,
+                )
+                .0;
             }
             let n = s[0].hypot(s[1]);
             assert!((n - (c_v * v).tanh()).abs() < 1e-9, "v {v}: |sigma| {n}");
@@ -1151,15 +1286,36 @@ mod tests {
     #[allow(clippy::needless_range_loop)]
     fn jacobian_error(chain: &Chain, st: &ChainState, x_in: f64, th_in: f64) -> f64 {
         let dt = 1e-3;
-        let mut buf = vec![[0.0; 2]; chain.element_count()];
+        let n = chain.element_count();
+        let mut buf = vec![[0.0; 2]; n];
+        let (mut roots, mut scratch) = (vec![0.0; n], vec![0.0; n]);
         let mut worst: f64 = 0.0;
         for (ox, op) in [(0.0, 0.0), (2e-6, -1e-3), (-3e-6, 2e-3)] {
             let x = st.x_out + (x_in - st.x_in) + ox;
             let phi = st.theta_out + (th_in - st.theta_in) + op;
-            let ev = chain.evaluate(st, x_in, th_in, x, phi, dt, &mut buf);
+            let ev =
+                chain.evaluate::<true>(st, x_in, th_in, x, phi, dt, None, &mut buf, &mut roots);
+            // Without the Jacobian the residual and the friction states are the same.
+            let mut states = vec![[0.0; 2]; n];
+            let bare = chain.evaluate::<false>(
+                st,
+                x_in,
+                th_in,
+                x,
+                phi,
+                dt,
+                None,
+                &mut states,
+                &mut scratch,
+            );
+            assert_eq!((bare.r, bare.f_in, &states), (ev.r, ev.f_in, &buf));
             let (hx, hp) = (1e-10, 1e-8);
-            let r = |x: f64, p: f64, buf: &mut Vec<[f64; 2]>| {
-                chain.evaluate(st, x_in, th_in, x, p, dt, buf).r
+            // The differences start the creep roots from those at (x, φ), as the Newton
+            // iteration's later evaluations do: the residual must not depend on the start.
+            let mut r = |x: f64, p: f64, buf: &mut Vec<[f64; 2]>| {
+                chain
+                    .evaluate::<false>(st, x_in, th_in, x, p, dt, Some(&roots), buf, &mut scratch)
+                    .r
             };
             let (xp, xm) = (r(x + hx, phi, &mut buf), r(x - hx, phi, &mut buf));
             let (pp, pm) = (r(x, phi + hp, &mut buf), r(x, phi - hp, &mut buf));
@@ -1208,9 +1364,21 @@ mod tests {
         assert_eq!(TANH_IS_ONE.tanh(), 1.0);
         let (c_v, dt, d) = (1e3, 1e-3, [3e-5, 4e-4]);
         // Sliding axially (the one-dimensional root above TANH_IS_ONE): σ = σ_trial/|σ_trial|.
-        let (s, _) = creep_return([1.8, 0.0], d, [dt / (c_v * d[0]), dt / (c_v * d[1])]);
+        let (s, _, _) = creep_return(
+            [1.8, 0.0],
+            d,
+            [dt / (c_v * d[0]), dt / (c_v * d[1])],
+            f64::NAN,
+            true,
+        );
         assert_eq!(s, [1.0, 0.0]);
-        let (s, _) = creep_return([-1.8, 0.0], d, [dt / (c_v * d[0]), dt / (c_v * d[1])]);
+        let (s, _, _) = creep_return(
+            [-1.8, 0.0],
+            d,
+            [dt / (c_v * d[0]), dt / (c_v * d[1])],
+            f64::NAN,
+            true,
+        );
         assert_eq!(s, [-1.0, 0.0]);
         // ∂σ/∂σ_trial against central differences: below and above saturation, one and two
         // directions.
@@ -1223,14 +1391,32 @@ mod tests {
             [-2.5, 0.7],
             [0.0, 0.8],
         ] {
-            let (_, jac) = creep_return(trial, d, [dt / (c_v * d[0]), dt / (c_v * d[1])]);
+            let (_, jac, _) = creep_return(
+                trial,
+                d,
+                [dt / (c_v * d[0]), dt / (c_v * d[1])],
+                f64::NAN,
+                true,
+            );
             for j in 0..2 {
                 let h = 1e-7;
                 let (mut tp, mut tm) = (trial, trial);
                 tp[j] += h;
                 tm[j] -= h;
-                let (sp, _) = creep_return(tp, d, [dt / (c_v * d[0]), dt / (c_v * d[1])]);
-                let (sm, _) = creep_return(tm, d, [dt / (c_v * d[0]), dt / (c_v * d[1])]);
+                let (sp, _, _) = creep_return(
+                    tp,
+                    d,
+                    [dt / (c_v * d[0]), dt / (c_v * d[1])],
+                    f64::NAN,
+                    true,
+                );
+                let (sm, _, _) = creep_return(
+                    tm,
+                    d,
+                    [dt / (c_v * d[0]), dt / (c_v * d[1])],
+                    f64::NAN,
+                    true,
+                );
                 for i in 0..2 {
                     let fd = (sp[i] - sm[i]) / (2.0 * h);
                     assert!(
@@ -1241,6 +1427,66 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_warm_started_creep_return_equals_the_cold_one() {
+        // The Newton iteration's later evaluations start each root from the previous
+        // evaluation's: from below, above and far above the root, in one and two directions
+        // (in the transition, creeping and sliding), σ, its derivative and the root are the cold
+        // start's to rounding.
+        let (c_v, dt, d) = (1e3, 1e-3, [3e-5, 4e-4]);
+        let a = [dt / (c_v * d[0]), dt / (c_v * d[1])];
+        for trial in [
+            [0.3, 0.0],
+            [0.0, 0.8],
+            [0.0, 1.3],
+            [0.9, 0.2],
+            [1.05, -0.4],
+            [1.8, 1e-3],
+            [-2.5, 0.7],
+        ] {
+            let (s0, j0, x0) = creep_return(trial, d, a, f64::NAN, true);
+            assert!(x0 > 0.0 && x0.is_finite(), "trial {trial:?}: root {x0}");
+            for guess in [
+                0.5 * x0,
+                x0 * (1.0 - 1e-4),
+                x0 * (1.0 + 1e-4),
+                2.0 * x0,
+                30.0,
+            ] {
+                let (s, j, x) = creep_return(trial, d, a, guess, true);
+                let close = |p: f64, q: f64| (p - q).abs() <= 1e-12 * (1.0 + q.abs());
+                assert!(
+                    close(x, x0),
+                    "trial {trial:?} from {guess}: root {x} against {x0}"
+                );
+                for i in 0..2 {
+                    assert!(
+                        close(s[i], s0[i]),
+                        "trial {trial:?} from {guess}: {s:?} against {s0:?}"
+                    );
+                    for k in 0..2 {
+                        assert!(
+                            close(j[i][k], j0[i][k]),
+                            "trial {trial:?} from {guess}: {j:?} against {j0:?}"
+                        );
+                    }
+                }
+            }
+        }
+        // The last Halley step's tanh by its Taylor series: the library's to two ulp.
+        for (x, step) in [(0.3, 1e-7), (2.0, -1.5e-6), (8.0, 7e-6)] {
+            let (mut xs, mut t) = (x, f64::tanh(x));
+            assert!(settled(&mut xs, &mut t, x + step));
+            assert!(
+                (t - (x + step).tanh()).abs() <= 2.0 * f64::EPSILON,
+                "x {x}: {t}"
+            );
+        }
+        let (mut xs, mut t) = (1.0, f64::tanh(1.0));
+        assert!(!settled(&mut xs, &mut t, 1.01));
+        assert_eq!(t, tanh(1.01));
     }
 
     #[test]
