@@ -1,6 +1,7 @@
 //! Storage of a block-tridiagonal matrix with fixed-size square blocks.
 
-use nalgebra::{DMatrix, SMatrix, SVector};
+use nalgebra::storage::Storage;
+use nalgebra::{Const, DMatrix, Matrix, SMatrix, SVector};
 
 /// A square block-tridiagonal matrix of `n_blocks` × `n_blocks` blocks of size `B` × `B`
 /// (dimension `n_blocks · B`).
@@ -108,11 +109,17 @@ impl<const B: usize> BlockTridiagonal<B> {
         &mut self.upper[i]
     }
 
-    /// Adds `m` into block (i, j) (the usual finite-element assembly step).
+    /// Adds `m` (a matrix or a view into a larger one) into block (i, j) (the usual
+    /// finite-element assembly step).
     ///
     /// Panics if |i − j| > 1 (outside the tridiagonal band, in every build profile: an entry
     /// there would otherwise be lost silently) or if a block index is out of range.
-    pub fn add_block(&mut self, i: usize, j: usize, m: &SMatrix<f64, B, B>) {
+    pub fn add_block<S: Storage<f64, Const<B>, Const<B>>>(
+        &mut self,
+        i: usize,
+        j: usize,
+        m: &Matrix<f64, Const<B>, Const<B>, S>,
+    ) {
         let block = if j == i {
             &mut self.diag[i]
         } else if j + 1 == i {

@@ -14,7 +14,7 @@ use super::{MotionSource, ProfileMotion, ProximalMotion};
 use crate::geometry::{Centerline, ProjectionHint};
 use crate::integrator::{MechanicalSystem, NodeStates, QuadratureRates, SystemError, TangentPart};
 use crate::linalg::BlockTridiagonal;
-use crate::math::{c, exp_so3, skew};
+use crate::math::{c, exp_so3};
 use crate::scene::{ContactPoints, MassLumping, PlaneOfMotion, ValidatedScene};
 use nalgebra::{Matrix3, Matrix6, RealField, SMatrix, SVector, Vector3};
 use num_dual::{Derivative, DualSVec64};
@@ -301,12 +301,36 @@ impl<const M: usize> SeedBasis<M> {
         })
     }
 
-    /// (I + [δθ]×)·R with δθ seeded: exact to first order in δθ.
+    /// (I + [δθ]×)·R with δθ seeded: exact to first order in δθ. Built entry by entry: the
+    /// derivative of column j in seed s is ω_s × R_j, ω_s the rotation part of the seed's
+    /// direction (rows 3..6 of `b`), instead of a product of dual matrices (most of whose
+    /// entries are zero).
     #[inline]
     fn seed_rot<const N: usize>(&self, r: &Matrix3<f64>, node: usize) -> Matrix3<DualSVec64<N>> {
-        let dth = self.seed::<N>(&Vector3::zeros(), 3, node);
-        let rl = r.map(DualSVec64::<N>::from_re);
-        rl + skew(&dth) * rl
+        debug_assert_eq!(N, 2 * M);
+        let mut eps = [[SVector::<f64, N>::zeros(); 3]; 3];
+        let mut any = false;
+        for s in 0..M {
+            let w = Vector3::new(self.b[(3, s)], self.b[(4, s)], self.b[(5, s)]);
+            if w == Vector3::zeros() {
+                continue;
+            }
+            any = true;
+            for j in 0..3 {
+                let col = w.cross(&r.column(j).into_owned());
+                for i in 0..3 {
+                    eps[i][j][node * M + s] = col[i];
+                }
+            }
+        }
+        Matrix3::from_fn(|i, j| {
+            let d = if any {
+                Derivative::some(eps[i][j])
+            } else {
+                Derivative::none()
+            };
+            DualSVec64::<N>::new(r[(i, j)], d)
+        })
     }
 
     /// The 12×12 tangent of 4 load vectors (f_p, τ_p, f_q, τ_q) in the full coordinates: the
@@ -381,13 +405,12 @@ fn grad<const N: usize>(x: &DualSVec64<N>) -> SVector<f64, N> {
 /// Adds a 12×12 two-node Jacobian into the free-node block matrix (node 0 is prescribed).
 fn add_pair(m: &mut BlockTridiagonal<6>, p: usize, jac: &nalgebra::SMatrix<f64, 12, 12>) {
     let q = p + 1;
-    let blk = |r: usize, c: usize| -> Matrix6<f64> { jac.fixed_view::<6, 6>(r, c).into_owned() };
     if p >= 1 {
-        m.add_block(p - 1, p - 1, &blk(0, 0));
-        m.add_block(p - 1, q - 1, &blk(0, 6));
-        m.add_block(q - 1, p - 1, &blk(6, 0));
+        m.add_block(p - 1, p - 1, &jac.fixed_view::<6, 6>(0, 0));
+        m.add_block(p - 1, q - 1, &jac.fixed_view::<6, 6>(0, 6));
+        m.add_block(q - 1, p - 1, &jac.fixed_view::<6, 6>(6, 0));
     }
-    m.add_block(q - 1, q - 1, &blk(6, 6));
+    m.add_block(q - 1, q - 1, &jac.fixed_view::<6, 6>(6, 6));
 }
 
 /// The cubic Hermite interpolation of an element's centerline at ξ ∈ [0, 1] from its end nodes
