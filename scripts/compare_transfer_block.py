@@ -6,6 +6,8 @@ and theta_out's largest difference (rotation), zeta (combined). Prints a Markdow
 
     python scripts/compare_transfer_block.py out/transfer_block_heldout   # the prefix of the six dirs
     python scripts/compare_transfer_block.py out/transfer_block_fit --inputs combined   # zeta on the fit set
+    python scripts/compare_transfer_block.py out/transfer_block_heldout --reference converged   # against
+        # the full model on the converged mesh (studies/transfer_block_heldout_*_converged.toml)
 """
 
 import argparse
@@ -30,12 +32,15 @@ def main():
     ap.add_argument("prefix")
     ap.add_argument("--inputs", nargs="+", choices=list(T_MIN), default=list(T_MIN),
                     help="the inputs compared (the dirs PREFIX_<input>_{full,block})")
+    ap.add_argument("--reference", default="full",
+                    help="the full model's dirs PREFIX_<input>_<REFERENCE> (default full; converged: "
+                         "the 48-element line-contact mesh)")
     a = ap.parse_args()
     print("| input | case | R [m] | θ [rad] | r_a [mm] | E [GPa] | μ | e₀ [mm] | F_in RMS | x_out RMS [mm] | x_out max [mm] | M_in RMS | θ_out max [rad] | ζ full | ζ block |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     worst = {}
     for axis in a.inputs:
-        full = cases(Path(f"{a.prefix}_{axis}_full"))
+        full = cases(Path(f"{a.prefix}_{axis}_{a.reference}"))
         block = cases(Path(f"{a.prefix}_{axis}_block"))
         for k in sorted(set(full) & set(block)):
             (p, f), (pb, b) = full[k], block[k]
