@@ -131,6 +131,8 @@ pub const ELEMENTS_PER_BEND: usize = 4;
 /// constants of its capstan, torque and creep, computed once when the chain is made.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Element {
+    /// The index of its bend in the chain.
+    bend: usize,
     /// w ∈ (0, 1): the element slides by (1 − w)·Δx_in + w·Δx_out, w the compliance of the chain
     /// between the proximal end and the element's middle over the chain's total.
     weight: f64,
@@ -610,7 +612,7 @@ impl Chain {
         let share = 1.0 / ELEMENTS_PER_BEND as f64;
         let mut elements = Vec::with_capacity(blocks.len() * ELEMENTS_PER_BEND);
         let mut before = 0.0;
-        for b in &blocks {
+        for (bend, b) in blocks.iter().enumerate() {
             for _ in 0..ELEMENTS_PER_BEND {
                 let c = b.axial_compliance * share;
                 let wrap = b.wrap_angle * share;
@@ -620,6 +622,7 @@ impl Chain {
                 let c_v = b.friction_regularisation;
                 let weight = (before + 0.5 * c) / total;
                 elements.push(Element {
+                    bend,
                     weight,
                     ratio: b.static_ratio.powf(share),
                     wrap,
@@ -760,6 +763,12 @@ impl Chain {
             path: 0.0,
             dpath: [0.0; 2],
         };
+        // Without an axial increment the elements of a bend (the same presliding and creep
+        // constants, the same twist increment) that are in the same state repeat the creep
+        // return exactly (pure rotation: all of them): the last one is kept with its bend and
+        // the bits of its trial state and root guess.
+        let axial_still = dx_in == 0.0 && dx == 0.0;
+        let mut last: Option<(usize, [u64; 3], ([f64; 2], [[f64; 2]; 2], f64))> = None;
         for (i, ((e, old), new)) in self
             .elements
             .iter()
@@ -773,7 +782,19 @@ impl Chain {
             let trial = [old[0] + du / d[0], old[1] + e.wire_radius * dphi / d[1]];
             let a = [dt * e.creep_rate[0], dt * e.creep_rate[1]];
             let g = guess.map_or(f64::NAN, |g| g[i]);
-            let (s, j, root) = creep_return(trial, d, a, g, JACOBIAN);
+            let (s, j, root) = if axial_still {
+                let key = [trial[0], trial[1], g].map(f64::to_bits);
+                match last {
+                    Some((b, k, r)) if b == e.bend && k == key => r,
+                    _ => {
+                        let r = creep_return(trial, d, a, g, JACOBIAN);
+                        last = Some((e.bend, key, r));
+                        r
+                    }
+                }
+            } else {
+                creep_return(trial, d, a, g, JACOBIAN)
+            };
             roots[i] = root;
             *new = s;
             if JACOBIAN {
@@ -1600,6 +1621,57 @@ mod tests {
             "transfer block: wrap_angle = 7 rad must be in (0, 2*pi]"
         );
         assert!(Chain::new(vec![], spring()).is_err());
+    }
+
+    #[test]
+    fn a_turning_bend_s_repeated_creep_returns_are_the_computed_ones() {
+        // Turned from rest, the elements of each bend stay in one state, and an evaluation
+        // without an axial increment takes their creep returns from the bend's first: the
+        // residual, its Jacobian, F_in and the states must be those of every return computed.
+        let chain = Chain::new(vec![creeping_bend(), bend()], spring()).unwrap();
+        let states = run(&chain, 0.05, |t| (0.0, 0.8 * t));
+        let (_, st) = states.last().unwrap();
+        assert!(
+            st.sigma[0] == st.sigma[3] && st.sigma[0][1] != 0.0,
+            "{:?}",
+            st.sigma
+        );
+        let n = chain.element_count();
+        let (x, phi, dt) = (st.x_out, st.theta_out + 3e-4, 1e-3);
+        let th_in = st.theta_in + 1e-3;
+        let (mut sigma, mut roots) = (vec![[0.0; 2]; n], vec![0.0; n]);
+        let ev =
+            chain.evaluate::<true>(st, st.x_in, th_in, x, phi, dt, None, &mut sigma, &mut roots);
+        // The same loop with every return computed.
+        let mut run = Running {
+            t: chain.tip.force(x),
+            dt: [-chain.tip.stiffness, 0.0],
+            torque: 0.0,
+            dtorque: [0.0; 2],
+            path: 0.0,
+            dpath: [0.0; 2],
+        };
+        let mut each = vec![[0.0; 2]; n];
+        for (i, e) in chain.elements.iter().enumerate().rev() {
+            let d = e.presliding;
+            let old = st.sigma[i];
+            let trial = [old[0], old[1] + e.wire_radius * (phi - st.theta_out) / d[1]];
+            let a = [dt * e.creep_rate[0], dt * e.creep_rate[1]];
+            let (s, j, _) = creep_return(trial, d, a, f64::NAN, true);
+            let [tx, tp] = e.trial_slope;
+            let ds = [[j[0][0] * tx, j[0][1] * tp], [j[1][0] * tx, j[1][1] * tp]];
+            each[i] = s;
+            e.pass::<true>(s, ds, &mut run);
+        }
+        assert_eq!(sigma, each);
+        assert_eq!(ev.f_in, run.t);
+        assert_eq!(ev.torque, run.torque);
+        assert_eq!(
+            ev.jacobian[1][1],
+            (-chain.torsional_stiffness - run.dtorque[1] - chain.whipping_torque(phi).1)
+                / chain.torsional_stiffness
+        );
+        assert_eq!(ev.jacobian[0][1], -run.dpath[1]);
     }
 
     #[test]
