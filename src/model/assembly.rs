@@ -316,10 +316,10 @@ impl<const M: usize> SeedBasis<M> {
                 continue;
             }
             any = true;
-            for j in 0..3 {
-                let col = w.cross(&r.column(j).into_owned());
-                for i in 0..3 {
-                    eps[i][j][node * M + s] = col[i];
+            for (j, col) in r.column_iter().enumerate() {
+                let dcol = w.cross(&col.into_owned());
+                for (row, d) in eps.iter_mut().zip(dcol.iter()) {
+                    row[j][node * M + s] = *d;
                 }
             }
         }

@@ -331,6 +331,10 @@ impl Element {
     }
 }
 
+/// What [`creep_return`] gives: σ, ∂σ_i/∂σ_trial,j (zeros when not asked for) and the root x
+/// (NaN for the Coulomb return).
+type CreepReturn = ([f64; 2], [[f64; 2]; 2], f64);
+
 /// The friction state after a step of Δt \[s\] from the elastic predictor `trial`, for the
 /// presliding lengths `d` = (δ_a, δ_c) \[m\] and the full model's regularised friction μ·N·tanh(c_v·v)
 /// (Eq. 4.17, c_v \[s/m\]; `a` = (a_a, a_c) below, 0 for c_v = ∞): the element creeps with the
@@ -339,8 +343,11 @@ impl Element {
 /// dt/(c_v·δ_i), so x is the root of H(x) = Σ σ_trial,i²/(tanh x + a_i·x)² − 1, decreasing in x:
 /// Newton from the one-dimensional root (tanh x + a·x = |σ_trial|, concave, reached from below by
 /// Halley's iteration), kept inside a bracket. Sliding at speed v gives |σ| = tanh(c_v·v), the full model's law;
-/// c_v → ∞ the Coulomb return onto |σ| = 1. Returns σ and its derivatives ∂σ_i/∂σ_trial,j (by
-/// the implicit function theorem on H: ∂x/∂σ_trial,j = −(∂H/∂σ_trial,j)/(∂H/∂x)).
+/// c_v → ∞ the Coulomb return onto |σ| = 1. Returns σ, its derivatives ∂σ_i/∂σ_trial,j when
+/// `jacobian` is set (by the implicit function theorem on H: ∂x/∂σ_trial,j =
+/// −(∂H/∂σ_trial,j)/(∂H/∂x)), and the root x. A finite positive `guess` (the root of a nearby
+/// evaluation; NaN for none) starts the iteration there instead of at the lower bound; the
+/// result is the same to rounding ([`settled`] ends it).
 ///
 /// Where the one-dimensional root has tanh x = 1 (in f64: sliding faster than about 19/c_v, most
 /// of a stroke) it is x = (|σ_trial| − 1)/a exactly and the return is σ_trial/|σ_trial|: no tanh
@@ -351,7 +358,7 @@ fn creep_return(
     a: [f64; 2],
     guess: f64,
     jacobian: bool,
-) -> ([f64; 2], [[f64; 2]; 2], f64) {
+) -> CreepReturn {
     if !(a[0] > 0.0 && a[1] > 0.0 && a[0].is_finite() && a[1].is_finite()) {
         let (s, j) = coulomb_return(trial, d);
         return (s, j, f64::NAN);
@@ -768,7 +775,7 @@ impl Chain {
         // return exactly (pure rotation: all of them): the last one is kept with its bend and
         // the bits of its trial state and root guess.
         let axial_still = dx_in == 0.0 && dx == 0.0;
-        let mut last: Option<(usize, [u64; 3], ([f64; 2], [[f64; 2]; 2], f64))> = None;
+        let mut last: Option<(usize, [u64; 3], CreepReturn)> = None;
         for (i, ((e, old), new)) in self
             .elements
             .iter()
