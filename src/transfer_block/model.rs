@@ -199,8 +199,8 @@ pub const MAX_SUBSTEP: f64 = 1e-3;
 /// The Newton iteration's tolerance, and what it accepts where the line search stalls at rounding
 /// level: on the change of the elements' friction states (dimensionless) that the residuals' tip
 /// errors would make, |r_x|·max w/δ_a and |r_φ|·max r_o/δ_c (see [`Chain::residual_weight`]).
-/// On the default scene 1e-7 is 3e-12 m and 6e-8 rad.
-const TOLERANCE: f64 = 1e-7;
+/// On the default scene 3e-6 is 9e-11 m and 1.8e-6 rad (M_in within 2e-4 of its own size).
+const TOLERANCE: f64 = 3e-6;
 const ACCEPTABLE: f64 = 1e-5;
 /// A step with the kept Jacobian must reduce the residual's norm at least by this factor, or the
 /// Jacobian is taken afresh (Newton from a good start gains orders of magnitude per step).
@@ -835,8 +835,8 @@ impl Chain {
 
     /// Solves one increment of the inputs by damped Newton; None when it does not converge.
     /// Starting from the tip's own motion over the last sub-step carried on (on the default
-    /// scene it needs 2.2 chain evaluations per 1 ms step on the translation sine, 2.0 on the
-    /// rotation sine and 2.4 on both, one of them with the Jacobian; with the earlier tolerance
+    /// scene it needs 2.1 chain evaluations per 1 ms step on the translation sine, 2.0 on the
+    /// rotation sine and 2.1 on both, one of them with the Jacobian; with the earlier tolerance
     /// of 1e-12 on both residuals in m and rad, 2.1 and 2.9 on translation and rotation, and 2.2
     /// and 3.0 with the tip following the input's increment), then from the tip at rest; or, with
     /// `snap`, from tip angles beyond the current one toward the input's (the branch a folded
