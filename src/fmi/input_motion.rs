@@ -73,9 +73,8 @@ impl Blend {
         )
     }
 
-    /// The part `s` after its start, as a part starting there.
-    fn after(&self, s: f64) -> Blend {
-        let (m0, m1, _) = self.at(s);
+    /// The part as a part starting where it is at (position `m0`, velocity `m1`).
+    fn restarted(&self, (m0, m1, _): (f64, f64, f64)) -> Blend {
         Blend {
             m0,
             m1,
@@ -127,14 +126,20 @@ impl InputSegment {
 
     /// Position, velocity and acceleration at t ≥ t0.
     pub fn sample(&self, t: f64) -> MotionSample {
+        self.sample_with_parts(t).0
+    }
+
+    /// [`InputSegment::sample`] with the start-up and join parts at t (each evaluated once).
+    fn sample_with_parts(&self, t: f64) -> (MotionSample, [(f64, f64, f64); 2]) {
         let s = (t - self.t0).max(0.0);
         let (p1, v1, a1) = self.start_up.at(s);
         let (p2, v2, a2) = self.join.at(s);
-        MotionSample {
+        let sample = MotionSample {
             position: self.value + self.slope * s + 0.5 * self.acceleration * s * s + p1 + p2,
             velocity: self.slope + self.acceleration * s + v1 + v2,
             acceleration: self.acceleration + a1 + a2,
-        }
+        };
+        (sample, [(p1, v1, a1), (p2, v2, a2)])
     }
 }
 
@@ -276,13 +281,12 @@ impl InputChannel {
     /// After a completed step: the path and its parts are at the segment's end; the set value
     /// becomes the previous one.
     pub fn advance(&mut self, seg: &InputSegment, t_end: f64) {
-        let s = seg.sample(t_end);
+        let (s, [start_up, join]) = seg.sample_with_parts(t_end);
         self.position = s.position;
         self.velocity = s.velocity;
-        let ds = (t_end - seg.t0).max(0.0);
         // Relative to the input at t_end as the next step will see it if the master continues it.
-        self.start_up = seg.start_up.after(ds);
-        self.join = seg.join.after(ds);
+        self.start_up = seg.start_up.restarted(start_up);
+        self.join = seg.join.restarted(join);
         self.before_previous = self.previous;
         self.previous = Some((seg.t0, self.value));
         self.derivative = [None, None];
