@@ -174,14 +174,31 @@ struct Capstan {
 impl Capstan {
     fn of(a: f64) -> Capstan {
         if a.abs() < 1e-3 {
-            // By their series where the differences would lose digits (and no `exp` is needed):
-            // the first terms left out are below 2e-18 here.
+            // The same series, short (turning without sliding along: σ_a ≈ 0): the first terms
+            // left out are below 2e-18 here.
             return Capstan {
                 exp: 1.0
                     + a * (1.0 + a / 2.0 * (1.0 + a / 3.0 * (1.0 + a / 4.0 * (1.0 + a / 5.0)))),
                 growth: 1.0 + a / 2.0 * (1.0 + a / 3.0 * (1.0 + a / 4.0 * (1.0 + a / 5.0))),
                 growth_slope: 0.5
                     + a * (1.0 / 3.0 + a * (1.0 / 8.0 + a * (1.0 / 30.0 + a / 144.0))),
+            };
+        }
+        if a.abs() < CAPSTAN_SERIES {
+            // By the series of (e^a − 1)/a = Σ a^k/(k+1)! and of its derivative, without `exp`
+            // and without the difference's loss of digits: the first terms left out are below
+            // 2e-18 relative here (|a| = μ·εθ·|σ_a| is below 0.2 on the identification's range).
+            let (mut growth, mut slope) = (0.0, 0.0);
+            for k in (0..SERIES_TERMS).rev() {
+                growth = growth * a + INV_FACTORIAL[k + 1];
+                if k > 0 {
+                    slope = slope * a + k as f64 * INV_FACTORIAL[k + 1];
+                }
+            }
+            return Capstan {
+                exp: 1.0 + a * growth,
+                growth,
+                growth_slope: slope,
             };
         }
         let exp = a.exp();
@@ -193,6 +210,21 @@ impl Capstan {
         }
     }
 }
+
+/// Below this |a| the capstan factors come from their series ([`Capstan::of`]).
+const CAPSTAN_SERIES: f64 = 0.25;
+/// Terms of those series: 0.25^14/15! < 2e-22.
+const SERIES_TERMS: usize = 14;
+/// 1/n! for n = 0..=15.
+const INV_FACTORIAL: [f64; 16] = {
+    let mut t = [1.0; 16];
+    let mut n = 1;
+    while n < 16 {
+        t[n] = t[n - 1] / n as f64;
+        n += 1;
+    }
+    t
+};
 
 /// Largest sub-step of the quasi-static solve \[s\]: a longer communication step is divided.
 pub const MAX_SUBSTEP: f64 = 1e-3;
@@ -352,6 +384,7 @@ type CreepReturn = ([f64; 2], [[f64; 2]; 2], f64);
 /// Where the one-dimensional root has tanh x = 1 (in f64: sliding faster than about 19/c_v, most
 /// of a stroke) it is x = (|σ_trial| − 1)/a exactly and the return is σ_trial/|σ_trial|: no tanh
 /// is evaluated.
+#[inline(always)]
 fn creep_return(
     trial: [f64; 2],
     d: [f64; 2],
@@ -1520,7 +1553,8 @@ mod tests {
     #[test]
     fn the_capstan_factors_hold_their_digits_on_both_sides_of_the_series() {
         for a in [
-            0.0, 1e-9, -1e-7, 5e-4, -9.99e-4, 1e-3, -1.001e-3, 0.02, -0.3, 0.7,
+            0.0, 1e-9, -1e-7, 5e-4, -9.99e-4, 1e-3, -1.001e-3, 0.02, -0.19, 0.2499, -0.2501, -0.3,
+            0.7,
         ] {
             let c = Capstan::of(a);
             // References from expm1, and the slope (e^a − (e^a − 1)/a)/a = (a·e^a − expm1 a)/a²
@@ -1534,9 +1568,9 @@ mod tests {
                 "a {a}: exp {}",
                 c.exp
             );
-            // The series below 1e-3 to rounding; (e^a − 1)/a above it loses the digits of the
-            // difference, ε/|a| at most.
-            let tol = if a.abs() < 1e-3 {
+            // The series below CAPSTAN_SERIES to rounding; (e^a − 1)/a above it loses the
+            // digits of the difference, ε/|a| at most.
+            let tol = if a.abs() < CAPSTAN_SERIES {
                 4e-16
             } else {
                 4e-16 + f64::EPSILON / a.abs()
