@@ -466,12 +466,13 @@ fn creep_return(
             let dt_dx = 1.0 - t * t;
             let (mut h, mut dh, mut d2h) = (-1.0, 0.0, 0.0);
             for i in 0..2 {
-                let g = t + a[i] * x;
-                let w = q[i] / (g * g);
-                let slope = (dt_dx + a[i]) / g;
+                // (One division per direction: 1/g.)
+                let inv_g = 1.0 / (t + a[i] * x);
+                let w = q[i] * inv_g * inv_g;
+                let slope = (dt_dx + a[i]) * inv_g;
                 h += w;
                 dh -= 2.0 * w * slope;
-                d2h += w * (6.0 * slope * slope + 4.0 * t * dt_dx / g);
+                d2h += w * (6.0 * slope * slope + 4.0 * t * dt_dx * inv_g);
             }
             (h, dh, d2h)
         };
