@@ -280,6 +280,16 @@ pub struct Workspace {
     pub(super) f_in: f64,
 }
 
+/// One increment of a solve: from the state `st` to the inputs (x_in \[m\], θ_in \[rad\]) over
+/// `dt` \[s\].
+#[derive(Debug, Clone, Copy)]
+struct Increment<'a> {
+    st: &'a ChainState,
+    x_in: f64,
+    th_in: f64,
+    dt: f64,
+}
+
 /// The residuals at a tip (x, φ), their Jacobian, and what the chain transmits there.
 #[derive(Debug, Clone, Copy)]
 struct Evaluation {
@@ -301,6 +311,20 @@ struct Running {
     dtorque: [f64; 2],
     path: f64,
     dpath: [f64; 2],
+}
+
+impl Running {
+    /// At the tip: tension `t` \[N\] with its derivatives `dt` in the tip's (x, φ), nothing summed.
+    fn at_tip(t: f64, dt: [f64; 2]) -> Running {
+        Running {
+            t,
+            dt,
+            torque: 0.0,
+            dtorque: [0.0; 2],
+            path: 0.0,
+            dpath: [0.0; 2],
+        }
+    }
 }
 
 impl Element {
@@ -757,22 +781,15 @@ impl Chain {
     /// state), its mean tension T̄ = g^ε·T_dist·(e^{a} − 1)/a − ε·F_b·σ_a/2, its torque
     /// μ·r_o·(T̄·εθ + ε·F_b/μ)·σ_c, its path ε·C·T̄.
     fn transmit(&self, f_tip: f64, sigma: &[[f64; 2]]) -> Running {
-        let mut run = Running {
-            t: f_tip,
-            dt: [0.0; 2],
-            torque: 0.0,
-            dtorque: [0.0; 2],
-            path: 0.0,
-            dpath: [0.0; 2],
-        };
+        let mut run = Running::at_tip(f_tip, [0.0; 2]);
         for (e, s) in self.elements.iter().zip(sigma).rev() {
             e.pass::<false>(*s, [[0.0; 2]; 2], &mut run);
         }
         run
     }
 
-    /// The residuals of the axial (path) and torsional balance at tip (x, φ) for inputs
-    /// (x_in, θ_in) from the state `st`: x − x_in − (ΣC_i·T̄_i − its value at
+    /// The residuals of the axial (path) and torsional balance at tip (x, φ) for the increment
+    /// `inc` (inputs (x_in, θ_in) from the state `st`): x − x_in − (ΣC_i·T̄_i − its value at
     /// rest) \[m\] and (k_t·(θ_in − φ) − friction − T_p·sin 2φ − T_c·sin φ)/k_t \[rad\]; with their
     /// Jacobian in (x, φ), and every element's friction state there into `sigma`.
     ///
@@ -782,28 +799,22 @@ impl Chain {
     /// Coulomb return onto |σ| ≤ 1 for c_v = ∞). In sliding the friction so points along the slip
     /// velocity: σ_a = v_a/√(v_a² + v_c²), the ζ of Eq. 5.14. Circumferentially the elastic part
     /// is the wire rolling up the tube wall before it slides.
-    #[allow(clippy::too_many_arguments)]
     fn evaluate<const JACOBIAN: bool>(
         &self,
-        st: &ChainState,
-        x_in: f64,
-        th_in: f64,
-        x: f64,
-        phi: f64,
-        dt: f64,
+        inc: &Increment,
+        (x, phi): (f64, f64),
         guess: Option<&[f64]>,
         sigma: &mut [[f64; 2]],
         roots: &mut [f64],
     ) -> Evaluation {
+        let Increment {
+            st,
+            x_in,
+            th_in,
+            dt,
+        } = *inc;
         let (dx_in, dx, dphi) = (x_in - st.x_in, x - st.x_out, phi - st.theta_out);
-        let mut run = Running {
-            t: self.tip.force(x),
-            dt: [-self.tip.stiffness, 0.0],
-            torque: 0.0,
-            dtorque: [0.0; 2],
-            path: 0.0,
-            dpath: [0.0; 2],
-        };
+        let mut run = Running::at_tip(self.tip.force(x), [-self.tip.stiffness, 0.0]);
         // Without an axial increment the elements of a bend (the same presliding and creep
         // constants, the same twist increment) that are in the same state repeat the creep
         // return exactly (pure rotation: all of them): the last one is kept with its bend and
@@ -885,18 +896,24 @@ impl Chain {
         snap: bool,
         ws: &mut Workspace,
     ) -> Option<(f64, f64, Evaluation)> {
+        let inc = Increment {
+            st,
+            x_in,
+            th_in,
+            dt,
+        };
         if !snap {
             // The predictor: the tip goes on at its velocity of the last sub-step; else it stays.
             let (x_p, phi_p) = (st.x_out + st.v_out * dt, st.theta_out + st.omega_out * dt);
             return self
-                .newton(st, x_in, th_in, dt, x_p, phi_p, ws)
-                .or_else(|| self.newton(st, x_in, th_in, dt, st.x_out, st.theta_out, ws));
+                .newton(&inc, (x_p, phi_p), ws)
+                .or_else(|| self.newton(&inc, (st.x_out, st.theta_out), ws));
         }
         let x0 = st.x_out + (x_in - st.x_in);
         let dir = if th_in >= st.theta_out { 1.0 } else { -1.0 };
         (1..=SNAP_GUESSES).find_map(|j| {
             let phi0 = st.theta_out + dir * SNAP_SPACING * j as f64;
-            self.newton(st, x_in, th_in, dt, x0, phi0, ws)
+            self.newton(&inc, (x0, phi0), ws)
         })
     }
 
@@ -906,29 +923,15 @@ impl Chain {
     /// (most solves end at the second, whose Jacobian would go unused), and the Jacobian is
     /// taken afresh at the current point where a step with the kept one is not accepted at full
     /// length or reduces the residual by less than [`CHORD_CONTRACTION`].
-    #[allow(clippy::too_many_arguments)]
     fn newton(
         &self,
-        st: &ChainState,
-        x_in: f64,
-        th_in: f64,
-        dt: f64,
-        x0: f64,
-        phi0: f64,
+        inc: &Increment,
+        (x0, phi0): (f64, f64),
         ws: &mut Workspace,
     ) -> Option<(f64, f64, Evaluation)> {
         let (mut x, mut phi) = (x0, phi0);
-        let mut ev = self.evaluate::<true>(
-            st,
-            x_in,
-            th_in,
-            x,
-            phi,
-            dt,
-            None,
-            &mut ws.current,
-            &mut ws.root_current,
-        );
+        let mut ev =
+            self.evaluate::<true>(inc, (x, phi), None, &mut ws.current, &mut ws.root_current);
         let mut jacobian = ev.jacobian;
         let mut fresh = true;
         let [w_x, w_phi] = self.residual_weight;
@@ -949,12 +952,8 @@ impl Chain {
             let accepted = loop {
                 let (xt, pt) = (x + lambda * dx, phi + lambda * dp);
                 let et = self.evaluate::<false>(
-                    st,
-                    x_in,
-                    th_in,
-                    xt,
-                    pt,
-                    dt,
+                    inc,
+                    (xt, pt),
                     Some(&ws.root_current),
                     &mut ws.trial,
                     &mut ws.root_trial,
@@ -979,12 +978,8 @@ impl Chain {
             fresh = false;
             if !accepted && norm(&ev.r) >= TOLERANCE {
                 ev = self.evaluate::<true>(
-                    st,
-                    x_in,
-                    th_in,
-                    x,
-                    phi,
-                    dt,
+                    inc,
+                    (x, phi),
                     Some(&ws.root_current),
                     &mut ws.current,
                     &mut ws.root_trial,
@@ -1355,28 +1350,23 @@ mod tests {
         for (ox, op) in [(0.0, 0.0), (2e-6, -1e-3), (-3e-6, 2e-3)] {
             let x = st.x_out + (x_in - st.x_in) + ox;
             let phi = st.theta_out + (th_in - st.theta_in) + op;
-            let ev =
-                chain.evaluate::<true>(st, x_in, th_in, x, phi, dt, None, &mut buf, &mut roots);
-            // Without the Jacobian the residual and the friction states are the same.
-            let mut states = vec![[0.0; 2]; n];
-            let bare = chain.evaluate::<false>(
+            let inc = Increment {
                 st,
                 x_in,
                 th_in,
-                x,
-                phi,
                 dt,
-                None,
-                &mut states,
-                &mut scratch,
-            );
+            };
+            let ev = chain.evaluate::<true>(&inc, (x, phi), None, &mut buf, &mut roots);
+            // Without the Jacobian the residual and the friction states are the same.
+            let mut states = vec![[0.0; 2]; n];
+            let bare = chain.evaluate::<false>(&inc, (x, phi), None, &mut states, &mut scratch);
             assert_eq!((bare.r, bare.f_in, &states), (ev.r, ev.f_in, &buf));
             let (hx, hp) = (1e-10, 1e-8);
             // The differences start the creep roots from those at (x, φ), as the Newton
             // iteration's later evaluations do: the residual must not depend on the start.
             let mut r = |x: f64, p: f64, buf: &mut Vec<[f64; 2]>| {
                 chain
-                    .evaluate::<false>(st, x_in, th_in, x, p, dt, Some(&roots), buf, &mut scratch)
+                    .evaluate::<false>(&inc, (x, p), Some(&roots), buf, &mut scratch)
                     .r
             };
             let (xp, xm) = (r(x + hx, phi, &mut buf), r(x - hx, phi, &mut buf));
@@ -1682,17 +1672,20 @@ mod tests {
         let (x, phi, dt) = (st.x_out, st.theta_out + 3e-4, 1e-3);
         let th_in = st.theta_in + 1e-3;
         let (mut sigma, mut roots) = (vec![[0.0; 2]; n], vec![0.0; n]);
-        let ev =
-            chain.evaluate::<true>(st, st.x_in, th_in, x, phi, dt, None, &mut sigma, &mut roots);
+        let ev = chain.evaluate::<true>(
+            &Increment {
+                st,
+                x_in: st.x_in,
+                th_in,
+                dt,
+            },
+            (x, phi),
+            None,
+            &mut sigma,
+            &mut roots,
+        );
         // The same loop with every return computed.
-        let mut run = Running {
-            t: chain.tip.force(x),
-            dt: [-chain.tip.stiffness, 0.0],
-            torque: 0.0,
-            dtorque: [0.0; 2],
-            path: 0.0,
-            dpath: [0.0; 2],
-        };
+        let mut run = Running::at_tip(chain.tip.force(x), [-chain.tip.stiffness, 0.0]);
         let mut each = vec![[0.0; 2]; n];
         for (i, e) in chain.elements.iter().enumerate().rev() {
             let d = e.presliding;
