@@ -213,7 +213,7 @@ impl Capstan {
 
 /// Below this |a| the capstan factors come from their series ([`Capstan::of`]).
 const CAPSTAN_SERIES: f64 = 0.25;
-/// Terms of those series: 0.25^14/15! < 2e-22.
+/// Terms of those series: the first left out, 0.25^14/15!, is below 3e-21.
 const SERIES_TERMS: usize = 14;
 /// 1/n! for n = 0..=15.
 const INV_FACTORIAL: [f64; 16] = {
