@@ -294,7 +294,8 @@ struct Increment<'a> {
 #[derive(Debug, Clone, Copy)]
 struct Evaluation {
     r: [f64; 2],
-    /// ∂r_i/∂(x, φ)_j.
+    /// ∂r_i/∂(x, φ)_j; only from `Chain::evaluate::<true>` (without the derivatives it holds
+    /// the constant terms alone and is not used).
     jacobian: [[f64; 2]; 2],
     /// F_in \[N\] and Σ M_f,i·σ_c,i \[N·m\].
     f_in: f64,
@@ -454,17 +455,19 @@ fn creep_return(
     // TANH_IS_ONE it is the root; Halley's iteration on the concave function reaches it from
     // there in about three steps (Newton's took four or five).
     let lower = (nt / (1.0 + a1)).max((nt - 1.0) / a1);
+    // A guess starts the two-direction root below directly; in one direction it starts this
+    // root (at or above the lower bound, where the iteration stays).
     let warm = guess > 0.0 && guess.is_finite();
-    let mut x = if warm && one_direction && guess < TANH_IS_ONE {
+    let (start_2d, start_1d) = (warm && !one_direction, warm && guess < TANH_IS_ONE);
+    let mut x = if start_2d {
+        guess
+    } else if start_1d {
         guess.max(lower)
     } else {
         lower
     };
     let mut t = tanh(x);
-    if warm && !one_direction {
-        x = guess;
-        t = tanh(x);
-    } else if x < TANH_IS_ONE {
+    if !start_2d && x < TANH_IS_ONE {
         for _ in 0..12 {
             let h = t + a1 * x - nt;
             if h.abs() < 1e-14 * nt {
