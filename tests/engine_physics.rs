@@ -242,6 +242,76 @@ fn rotating_in_contact(points: ContactPointsSpec) -> Simulation {
     Simulation::new(&valid(&sc)).expect("equilibrium")
 }
 
+/// Loads (f, τ per node) and quadrature rates of one `loads` call, as bits.
+fn load_bits(model: &mut WireModel, t: f64, s: &NodeStates) -> Vec<u64> {
+    let n = s.len();
+    let mut f = vec![Vector3::zeros(); n];
+    let mut tau = vec![Vector3::zeros(); n];
+    let p = model.loads(t, s, &mut f, &mut tau).expect("loads");
+    let mut out: Vec<u64> = p.iter().map(|z| z.to_bits()).collect();
+    for i in 0..n {
+        out.extend(f[i].iter().chain(tau[i].iter()).map(|z| z.to_bits()));
+    }
+    out
+}
+
+/// The outputs' evaluation at a communication point is taken over by the next step's first
+/// evaluation when its inputs match bit for bit (`ReportedEvaluation` in
+/// src/model/assembly.rs): it must give a fresh evaluation's loads, power and hints, leave the
+/// hints as they were until it is taken over (a snapshot in between holds them), and an
+/// evaluation at another state must evaluate afresh.
+#[test]
+fn the_next_evaluation_takes_over_the_report_only_at_the_same_state() {
+    for points in BOTH_CONTACT_RULES {
+        let mut sim = rotating_in_contact(points);
+        sim.advance_to(0.012).expect("advance");
+        let t = sim.time();
+        let s = sim.nodes().clone();
+        let mut other = s.clone();
+        other.x[4].y += 1e-7;
+        let model = sim.model_mut();
+        model.release_friction_lag();
+        let hints = model.hints().to_vec();
+        let fresh = load_bits(model, t, &s);
+        let fresh_hints = model.hints().to_vec();
+        model.set_hints(&hints);
+        let fresh_other = load_bits(model, t, &other);
+
+        model.set_hints(&hints);
+        assert!(model.report(t, &s).unwrap().contact.count >= 10);
+        assert_eq!(model.hints(), &hints[..], "the report moved the hints");
+        let before = model.evaluation_count();
+        let taken = load_bits(model, t, &s);
+        assert_eq!(
+            model.evaluation_count(),
+            before,
+            "the report was not taken over"
+        );
+        assert_eq!(taken, fresh, "{points:?}: the taken-over loads differ");
+        assert_eq!(model.hints(), &fresh_hints[..]);
+
+        model.set_hints(&hints);
+        model.report(t, &s).unwrap();
+        let before = model.evaluation_count();
+        let moved = load_bits(model, t, &other);
+        assert_eq!(
+            model.evaluation_count(),
+            before + 1,
+            "taken over at another state"
+        );
+        assert_eq!(moved, fresh_other);
+        assert_ne!(moved, fresh);
+
+        // Restoring hints (a snapshot) forgets the report.
+        model.set_hints(&hints);
+        model.report(t, &s).unwrap();
+        model.set_hints(&hints);
+        let before = model.evaluation_count();
+        assert_eq!(load_bits(model, t, &s), fresh);
+        assert_eq!(model.evaluation_count(), before + 1);
+    }
+}
+
 /// The implicit stages take the friction's lag at the predictor without evaluating the loads
 /// again (src/integrator/tr_bdf2.rs): that holds only if the lagged law, at the configuration
 /// whose normal forces and frames it holds, gives the thesis law's loads.

@@ -1522,6 +1522,9 @@ impl TrBdf2 {
             state.lambda.clone_from(&s3.lambda);
         }
         state.t = t + h;
+        // On the constraint manifold at once (the stages hold c = 0 to Newton's tolerance only),
+        // so that the outputs at t + h are those of the state the next step starts from.
+        self.project_onto_constraints(sys, state.t, &mut state.nodes)?;
         sys.accept_step(state.t, &state.nodes);
         // No first-same-as-last: the final stage's accelerations satisfy the equations only to
         // Newton's tolerance. Tried twice (docs/engine.md has the counts): with the line search

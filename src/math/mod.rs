@@ -74,10 +74,16 @@ pub fn orthonormalize(r: &Matrix3<f64>) -> Matrix3<f64> {
 }
 
 /// Rotation angle \[rad\] of `r` about the unit axis `axis` (swing–twist decomposition), in (−π, π].
+///
+/// `r` must be a rotation matrix (orthonormal to round-off): its quaternion is taken in closed form
+/// (nalgebra's `from_rotation_matrix`), not by the iterative nearest-rotation fit, which costs
+/// about 20 times more.
 pub fn twist_angle(r: &Matrix3<f64>, axis: &Vector3<f64>) -> f64 {
-    let q = nalgebra::UnitQuaternion::from_matrix(r);
-    let proj = q.imag().dot(axis);
-    2.0 * proj.atan2(q.w)
+    let q = nalgebra::UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*r));
+    // q and −q are the same rotation: the one with w ≥ 0 gives the angle in (−π, π].
+    let sign = if q.w < 0.0 { -1.0 } else { 1.0 };
+    let proj = sign * q.imag().dot(axis);
+    2.0 * proj.atan2(sign * q.w)
 }
 
 /// Wraps an angle difference into (−π, π].

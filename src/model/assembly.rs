@@ -207,6 +207,77 @@ pub struct WireModel {
     summary: ContactSummary,
     spring_force: f64,
     actuator_wrench: (Vector3<f64>, Vector3<f64>),
+    /// The last [`WireModel::report`]'s evaluation, for the next step's first evaluation.
+    reported: ReportedEvaluation,
+    /// f64 load evaluations made so far (diagnostics).
+    evaluations: u64,
+}
+
+/// The evaluation [`WireModel::report`] made for the outputs at a communication point, kept for
+/// the next TR-BDF2 step's first (explicit) evaluation, which is at the same time and state: the
+/// loads, the contact data and the returned power stay in the model's buffers, and a call of
+/// [`MechanicalSystem::loads`] whose inputs match these bit for bit takes them over instead of
+/// evaluating again (one load evaluation of the four or five of a 1 ms step).
+///
+/// The report leaves the warm-start hints and broad-phase anchors as it found them and keeps the
+/// ones it produced here; the evaluation that takes the report over installs them. A snapshot
+/// taken between the two thus holds the hints the report started from, and a restored run, which
+/// evaluates afresh from them, repeats the report's bits: a rollback stays bit-identical.
+#[derive(Debug, Clone)]
+struct ReportedEvaluation {
+    /// The buffers hold this evaluation (cleared by every other evaluation and every change
+    /// of the hints, anchors or plane).
+    valid: bool,
+    t: f64,
+    /// The nodes as evaluated (node 0's prescribed state first, as `WireModel::all`).
+    all: NodeStates,
+    tip_load: (Vector3<f64>, Vector3<f64>),
+    /// The hints and anchors the evaluation left.
+    hints: Vec<Option<ProjectionHint>>,
+    anchors: Vec<Option<BroadPhaseAnchor>>,
+}
+
+impl ReportedEvaluation {
+    fn new(n_nodes: usize) -> Self {
+        ReportedEvaluation {
+            valid: false,
+            t: f64::NAN,
+            all: NodeStates::zeros(n_nodes),
+            tip_load: (Vector3::zeros(), Vector3::zeros()),
+            hints: Vec::new(),
+            anchors: Vec::new(),
+        }
+    }
+
+    /// Whether an evaluation at `t` of the nodes `all` with the tip load `tip_load` has exactly
+    /// this one's inputs (compared bit for bit) but for node 0's accelerations.
+    fn matches(&self, t: f64, all: &NodeStates, tip_load: &(Vector3<f64>, Vector3<f64>)) -> bool {
+        fn same(a: &[f64], b: &[f64]) -> bool {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+        }
+        fn same_vectors(a: &[Vector3<f64>], b: &[Vector3<f64>]) -> bool {
+            a.len() == b.len()
+                && a.iter()
+                    .zip(b)
+                    .all(|(x, y)| same(x.as_slice(), y.as_slice()))
+        }
+        let r = &self.all;
+        self.valid
+            && t.to_bits() == self.t.to_bits()
+            && same_vectors(&all.x, &r.x)
+            && same_vectors(&all.v, &r.v)
+            && same_vectors(&all.w, &r.w)
+            && all.r.len() == r.r.len()
+            && all
+                .r
+                .iter()
+                .zip(&r.r)
+                .all(|(x, y)| same(x.as_slice(), y.as_slice()))
+            && same_vectors(
+                &[tip_load.0, tip_load.1],
+                &[self.tip_load.0, self.tip_load.1],
+            )
+    }
 }
 
 /// Adds the load (force, moment) \[N, N·m\] of contact site `site` to the nodal loads `f`, `m`
@@ -797,6 +868,8 @@ impl WireModel {
             summary: ContactSummary::default(),
             spring_force: 0.0,
             actuator_wrench: (Vector3::zeros(), Vector3::zeros()),
+            reported: ReportedEvaluation::new(n_nodes),
+            evaluations: 0,
         }
     }
 
@@ -852,9 +925,28 @@ impl WireModel {
             .map_or(Vector3::x(), |t| t.centerline.exit_tangent())
     }
 
-    /// Copies the free nodes and the prescribed node 0 at time t into `all`; returns node 0's
-    /// state (for the reaction and the actuator power).
-    fn fill_all(&mut self, t: f64, s: &NodeStates) -> ProximalState {
+    /// The quadrature rates of the evaluation in the buffers (the friction power, the power the
+    /// prescribed proximal motion delivers) and the actuator wrench, for node 0 at (R₀, v₀, ω₀)
+    /// with the accelerations (a₀, α₀): the wrench that keeps node 0 on its path,
+    /// m₀a₀ − f₀ and J₀α₀ + ω₀×J₀ω₀ − τ₀, times the node's velocity.
+    fn actuator_power(
+        &mut self,
+        r0: &Matrix3<f64>,
+        v0: &Vector3<f64>,
+        w0: &Vector3<f64>,
+        a0: &Vector3<f64>,
+        al0: &Vector3<f64>,
+    ) -> QuadratureRates {
+        let js0 = crate::integrator::spatial_inertia(r0, &self.node_inertia[0]);
+        let f_act = a0 * self.node_mass[0] - self.load_f[0];
+        let m_act = js0 * al0 + w0.cross(&(js0 * w0)) - self.load_m[0];
+        self.actuator_wrench = (f_act, m_act);
+        QuadratureRates::new(self.summary.friction_power, f_act.dot(v0) + m_act.dot(w0))
+    }
+
+    /// Node 0's state at time t as the evaluations take it: [`WireModel::proximal_state`], at rest
+    /// while `at_rest`.
+    fn proximal_state_held(&self, t: f64) -> ProximalState {
         let mut prox = self.proximal_state(t);
         if self.at_rest {
             // Static equilibrium: the proximal node is held where it is, not moving.
@@ -863,6 +955,13 @@ impl WireModel {
             prox.4 = Vector3::zeros();
             prox.5 = Vector3::zeros();
         }
+        prox
+    }
+
+    /// Copies the free nodes and the prescribed node 0 at time t into `all`; returns node 0's
+    /// state (for the reaction and the actuator power).
+    fn fill_all(&mut self, t: f64, s: &NodeStates) -> ProximalState {
+        let prox = self.proximal_state_held(t);
         let (x0, r0, v0, w0, _, _) = prox;
         self.all.x[0] = x0;
         self.all.r[0] = r0;
@@ -879,6 +978,8 @@ impl WireModel {
 
     /// Evaluates the loads on all nodes into the scratch buffers; returns the friction power.
     fn evaluate_all(&mut self, t: f64, s: &NodeStates) -> Result<QuadratureRates, SystemError> {
+        self.reported.valid = false;
+        self.evaluations += 1;
         let (_, r0, v0, w0, a0, al0) = self.fill_all(t, s);
         let n = self.all.len();
         for i in 0..n {
@@ -995,14 +1096,8 @@ impl WireModel {
             self.load_f[tip] += sp.direction * f;
             self.spring_force = f;
         }
-        // Power delivered by the prescribed proximal motion: the actuator wrench (what keeps node 0
-        // on its path, m₀a₀ − f₀ and J₀α₀ + ω₀×J₀ω₀ − τ₀) times the node's velocity.
-        let js0 = crate::integrator::spatial_inertia(&r0, &self.node_inertia[0]);
-        let f_act = a0 * self.node_mass[0] - self.load_f[0];
-        let m_act = js0 * al0 + w0.cross(&(js0 * w0)) - self.load_m[0];
-        self.actuator_wrench = (f_act, m_act);
-        let power = QuadratureRates::new(summary.friction_power, f_act.dot(&v0) + m_act.dot(&w0));
         self.summary = summary;
+        let power = self.actuator_power(&r0, &v0, &w0, &a0, &al0);
         for i in 0..n {
             if !(self.load_f[i].iter().all(|z| z.is_finite())
                 && self.load_m[i].iter().all(|z| z.is_finite()))
@@ -1015,12 +1110,39 @@ impl WireModel {
         Ok(power)
     }
 
+    /// The power of the kept [`WireModel::report`] evaluation when an evaluation at `t` and `s`
+    /// would have its inputs exactly (no friction lag active): its hints and anchors are installed
+    /// and its loads left in the buffers. None: evaluate.
+    fn take_over_report(&mut self, t: f64, s: &NodeStates) -> Option<QuadratureRates> {
+        if !self.reported.valid || self.lag_active {
+            return None;
+        }
+        let (_, r0, v0, w0, a0, al0) = self.fill_all(t, s);
+        let rec = &mut self.reported;
+        if !rec.matches(t, &self.all, &self.tip_load) {
+            return None;
+        }
+        rec.valid = false;
+        std::mem::swap(&mut rec.hints, &mut self.hints);
+        std::mem::swap(&mut rec.anchors, &mut self.anchors);
+        // Node 0's accelerations enter the actuator's wrench and power alone: an input path
+        // restarted at the communication point changes them there (a sampled input's ramp).
+        Some(self.actuator_power(&r0, &v0, &w0, &a0, &al0))
+    }
+
+    /// The f64 load evaluations this model has made (a [`MechanicalSystem::loads`] call that takes
+    /// over a report makes none).
+    pub fn evaluation_count(&self) -> u64 {
+        self.evaluations
+    }
+
     /// Warm-start hints of the closest-point searches (part of a complete snapshot: a Bézier
     /// projection started elsewhere converges to the same point only up to round-off).
     pub fn hints(&self) -> &[Option<ProjectionHint>] {
         &self.hints
     }
     pub fn set_hints(&mut self, hints: &[Option<ProjectionHint>]) {
+        self.reported.valid = false;
         self.hints.clear();
         self.hints.extend_from_slice(hints);
     }
@@ -1043,6 +1165,7 @@ impl WireModel {
         &self.anchors
     }
     pub fn set_broad_phase_anchors(&mut self, anchors: &[Option<BroadPhaseAnchor>]) {
+        self.reported.valid = false;
         self.anchors.clear();
         self.anchors.extend_from_slice(anchors);
     }
@@ -1083,11 +1206,13 @@ impl WireModel {
     /// Drops the planar model to the full 3-D model (for good: a planar state is a valid 3-D
     /// state, so the switch is exact at any instant).
     pub fn leave_plane(&mut self) {
+        self.reported.valid = false;
         self.plane = None;
     }
 
     /// Restores the planar flag from a snapshot (only back to the scene's plane).
     pub fn set_plane_of_motion(&mut self, plane: Option<PlaneOfMotion>) {
+        self.reported.valid = false;
         self.plane = plane;
     }
 
@@ -1137,8 +1262,25 @@ impl WireModel {
 
     /// Evaluates the loads and returns the report the outputs need (proximal load, stresses,
     /// contact summary, spring force).
+    ///
+    /// The evaluation is kept for the next step's first one at the same inputs (see
+    /// [`ReportedEvaluation`]); the model's hints and anchors are left as they were.
     pub fn report(&mut self, t: f64, s: &NodeStates) -> Result<LoadReport, SystemError> {
-        self.evaluate_all(t, s)?;
+        let rec = &mut self.reported;
+        rec.hints.clone_from(&self.hints);
+        rec.anchors.clone_from(&self.anchors);
+        let evaluated = self.evaluate_all(t, s);
+        let rec = &mut self.reported;
+        std::mem::swap(&mut rec.hints, &mut self.hints);
+        std::mem::swap(&mut rec.anchors, &mut self.anchors);
+        evaluated?;
+        if !self.lag_active {
+            let rec = &mut self.reported;
+            rec.valid = true;
+            rec.t = t;
+            rec.all.clone_from(&self.all);
+            rec.tip_load = self.tip_load;
+        }
         Ok(LoadReport {
             actuator_wrench: self.actuator_wrench,
             sigma: self.sigma.clone(),
@@ -1457,7 +1599,10 @@ impl MechanicalSystem for WireModel {
         f: &mut [Vector3<f64>],
         tau: &mut [Vector3<f64>],
     ) -> Result<QuadratureRates, SystemError> {
-        let p = self.evaluate_all(t, s)?;
+        let p = match self.take_over_report(t, s) {
+            Some(p) => p,
+            None => self.evaluate_all(t, s)?,
+        };
         let n = s.len();
         f[..n].copy_from_slice(&self.load_f[1..=n]);
         tau[..n].copy_from_slice(&self.load_m[1..=n]);
