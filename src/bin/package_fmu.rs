@@ -26,8 +26,9 @@
 //!   `fmi::model_description::render()` (run `cargo run --bin gen-model-description` after changing
 //!   the value-reference table);
 //! * `binaries/linux64/InstrumentInTube.so`:
-//!   `<target>/x86_64-unknown-linux-gnu/release/libinstrument_in_tube.so` (portable) or
-//!   `<target>/release/libinstrument_in_tube.so` (`--native`);
+//!   `<target>/x86_64-unknown-linux-gnu/fmu-release/libinstrument_in_tube.so` (portable) or
+//!   `<target>/fmu-release/libinstrument_in_tube.so` (`--native`), built with the `fmu-release`
+//!   profile of Cargo.toml (the release profile with whole-program optimisation);
 //! * `resources/`: every `scenes/*.json`, `resources/default_scene.json`, a copy of
 //!   `scenes/ch4_translation.json`, and the transfer block's identification table
 //!   `resources/transfer_block_table.json` (from the repository's `resources/`);
@@ -62,6 +63,9 @@ const DEFAULT_SCENE: &str = "ch4_translation.json";
 const PORTABLE_TARGET: &str = "x86_64-unknown-linux-gnu.2.17";
 /// The folder under `<target>` where cargo puts the portable build.
 const PORTABLE_TARGET_DIR: &str = "x86_64-unknown-linux-gnu";
+/// The cargo profile of the shipped binary (Cargo.toml: the release profile with whole-program
+/// optimisation); cargo puts its build under `<target>[/<triple>]/fmu-release`.
+const FMU_PROFILE: &str = "fmu-release";
 
 struct Options {
     build: bool,
@@ -89,8 +93,8 @@ fn parse_args() -> Result<Options, String> {
             "-h" | "--help" => {
                 println!(
                     "usage: package-fmu [--no-build] [--native] [--out PATH]\n\
-                     Builds the cdylib (Linux: cargo zigbuild --release --lib --target {PORTABLE_TARGET}; \
-                     --native: cargo build --release --lib) and packs <target>/fmu/{MODEL_IDENTIFIER}.fmu"
+                     Builds the cdylib (Linux: cargo zigbuild --profile {FMU_PROFILE} --lib --target {PORTABLE_TARGET}; \
+                     --native: cargo build --profile {FMU_PROFILE} --lib) and packs <target>/fmu/{MODEL_IDENTIFIER}.fmu"
                 );
                 std::process::exit(0);
             }
@@ -126,10 +130,11 @@ fn target_dir(manifest_dir: &Path) -> PathBuf {
 
 fn build_library(manifest_dir: &Path, target: &Path) -> Result<(), String> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    eprintln!("package-fmu: cargo build --release --lib");
+    eprintln!("package-fmu: cargo build --profile {FMU_PROFILE} --lib");
     let status = Command::new(&cargo)
         .arg("build")
-        .arg("--release")
+        .arg("--profile")
+        .arg(FMU_PROFILE)
         .arg("--lib")
         .arg("--manifest-path")
         .arg(manifest_dir.join("Cargo.toml"))
@@ -139,7 +144,9 @@ fn build_library(manifest_dir: &Path, target: &Path) -> Result<(), String> {
     if status.success() {
         Ok(())
     } else {
-        Err(format!("cargo build --release --lib failed ({status})"))
+        Err(format!(
+            "cargo build --profile {FMU_PROFILE} --lib failed ({status})"
+        ))
     }
 }
 
@@ -190,10 +197,13 @@ fn build_portable_library(manifest_dir: &Path, target: &Path) -> Result<(), Stri
         "cargo-zigbuild not found (run scripts/setup.sh, which installs it into .venv from \
          PyPI, or pass --native to pack a build for this machine's glibc)",
     )?;
-    eprintln!("package-fmu: cargo zigbuild --release --lib --target {PORTABLE_TARGET}");
+    eprintln!(
+        "package-fmu: cargo zigbuild --profile {FMU_PROFILE} --lib --target {PORTABLE_TARGET}"
+    );
     let mut cmd = Command::new(&zigbuild);
     cmd.arg("zigbuild")
-        .arg("--release")
+        .arg("--profile")
+        .arg(FMU_PROFILE)
         .arg("--lib")
         .arg("--target")
         .arg(PORTABLE_TARGET)
@@ -222,7 +232,7 @@ fn build_portable_library(manifest_dir: &Path, target: &Path) -> Result<(), Stri
         Ok(())
     } else {
         Err(format!(
-            "cargo zigbuild --release --lib --target {PORTABLE_TARGET} failed ({status})"
+            "cargo zigbuild --profile {FMU_PROFILE} --lib --target {PORTABLE_TARGET} failed ({status})"
         ))
     }
 }
@@ -287,11 +297,11 @@ fn package(opts: &Options) -> Result<PathBuf, String> {
     }
     let (platform, lib_name, lib_ext) = PLATFORM;
     let lib_path = if opts.native {
-        target.join("release").join(lib_name)
+        target.join(FMU_PROFILE).join(lib_name)
     } else {
         target
             .join(PORTABLE_TARGET_DIR)
-            .join("release")
+            .join(FMU_PROFILE)
             .join(lib_name)
     };
     if !lib_path.is_file() {
