@@ -130,7 +130,7 @@ impl InputSegment {
     }
 
     /// [`InputSegment::sample`] with the start-up and join parts at t (each evaluated once).
-    fn sample_with_parts(&self, t: f64) -> (MotionSample, [(f64, f64, f64); 2]) {
+    pub fn sample_with_parts(&self, t: f64) -> EndSample {
         let s = (t - self.t0).max(0.0);
         let (p1, v1, a1) = self.start_up.at(s);
         let (p2, v2, a2) = self.join.at(s);
@@ -142,6 +142,10 @@ impl InputSegment {
         (sample, [(p1, v1, a1), (p2, v2, a2)])
     }
 }
+
+/// A path's sample at a time with its start-up and join parts there (position, velocity,
+/// acceleration of each), as [`InputSegment::sample_with_parts`] gives it.
+pub type EndSample = (MotionSample, [(f64, f64, f64); 2]);
 
 /// The proximal motion of the current communication step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -281,7 +285,13 @@ impl InputChannel {
     /// After a completed step: the path and its parts are at the segment's end; the set value
     /// becomes the previous one.
     pub fn advance(&mut self, seg: &InputSegment, t_end: f64) {
-        let (s, [start_up, join]) = seg.sample_with_parts(t_end);
+        self.advance_to_sample(seg, seg.sample_with_parts(t_end));
+    }
+
+    /// [`InputChannel::advance`] with the segment's end already sampled
+    /// ([`InputSegment::sample_with_parts`] at the step's end).
+    pub fn advance_to_sample(&mut self, seg: &InputSegment, end: EndSample) {
+        let (s, [start_up, join]) = end;
         self.position = s.position;
         self.velocity = s.velocity;
         // Relative to the input at t_end as the next step will see it if the master continues it.

@@ -12,7 +12,7 @@
 //! (u32, little endian). A state carries its parameters, so it can be set into a freshly
 //! instantiated instance: the simulation is built from them and the snapshot restored into it.
 
-use super::input_motion::{InputChannel, InputSegment, Interpolation, StepMotion};
+use super::input_motion::{EndSample, InputChannel, InputSegment, Interpolation, StepMotion};
 pub use super::states::ModelState;
 use super::variables::{self as vars, Indicator, Param, Role, VarType, Variable, N_PARAMS};
 use crate::codec::Frame;
@@ -553,16 +553,27 @@ impl Instance {
             rotation: theta.segment(t0, h, mode, tau),
         };
         if let Some(block) = self.block.as_mut() {
+            // The path at the step's end, sampled once for the block's last substep and the input
+            // channels.
+            let end = [
+                motion.translation.sample_with_parts(t1),
+                motion.rotation.sample_with_parts(t1),
+            ];
             let input = |s: f64| {
-                (
-                    motion.translation.sample(t0 + s).position,
-                    motion.rotation.sample(t0 + s).position,
-                )
+                let t = t0 + s;
+                if t.to_bits() == t1.to_bits() {
+                    (end[0].0.position, end[1].0.position)
+                } else {
+                    (
+                        motion.translation.sample(t).position,
+                        motion.rotation.sample(t).position,
+                    )
+                }
             };
             // A failed step leaves the block exactly at the start of the step.
             return match block.step(h, t1, input) {
                 Ok(out) => {
-                    self.complete_step(out, &motion, t1);
+                    self.complete_step(out, &motion, t1, Some(end));
                     Ok(())
                 }
                 Err(e) => {
@@ -605,15 +616,28 @@ impl Instance {
             }
         };
         out.time = t1;
-        self.complete_step(out, &motion, t1);
+        self.complete_step(out, &motion, t1, None);
         Ok(())
     }
 
     /// A completed step to `t1`: its outputs, and the input channels moved along `motion`.
-    fn complete_step(&mut self, out: Outputs, motion: &StepMotion, t1: f64) {
+    /// `end`: the paths sampled at `t1` when that was done already.
+    fn complete_step(
+        &mut self,
+        out: Outputs,
+        motion: &StepMotion,
+        t1: f64,
+        end: Option<[EndSample; 2]>,
+    ) {
         self.set_outputs(out);
-        self.inputs[0].advance(&motion.translation, t1);
-        self.inputs[1].advance(&motion.rotation, t1);
+        let [x, theta] = end.unwrap_or_else(|| {
+            [
+                motion.translation.sample_with_parts(t1),
+                motion.rotation.sample_with_parts(t1),
+            ]
+        });
+        self.inputs[0].advance_to_sample(&motion.translation, x);
+        self.inputs[1].advance_to_sample(&motion.rotation, theta);
         self.time = t1;
         self.last_successful_time = t1;
         self.last_discard = None;
