@@ -1,6 +1,7 @@
 //! Cost of one `fmi2DoStep` through the FMI 2.0 API, as a master calls it: the crate's exported
 //! `fmi2*` functions called in-process (the same code as `binaries/linux64/InstrumentInTube.so`,
-//! built with the same release profile), as `tests/fmi_boundary.rs` does.
+//! built with the bench profile, whose settings are those of the `fmu-release` profile the shipped
+//! binary is built with), as `tests/fmi_boundary.rs` does.
 //!
 //! Default scene (no `scene_file`), x_in = 20 mm·sin(2π·1 Hz·t) set before every step with
 //! `input_interpolation = extrapolate` (fmpy sets no input derivatives), 1 ms communication steps; each `fmi2DoStep` call is timed on its own, in wall time (`Instant`) and in

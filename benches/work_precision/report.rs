@@ -559,7 +559,7 @@ pub fn markdown(r: &Report) -> String {
     );
     let _ = writeln!(
         out,
-        "Generated {} by `bash scripts/benchmark.sh` (`cargo bench --bench work_precision`, release profile) at commit {} (the working tree may hold uncommitted changes of other work in progress).\n",
+        "Generated {} by `bash scripts/benchmark.sh` (`cargo bench --bench work_precision`, bench profile: the release profile with the shipped FMU's whole-program optimisation) at commit {} (the working tree may hold uncommitted changes of other work in progress).\n",
         m.date, m.commit
     );
     let _ = writeln!(

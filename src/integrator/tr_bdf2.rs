@@ -1426,11 +1426,12 @@ impl TrBdf2 {
             psib: (0..n).map(|i| (xn.w[i] + s2.psidot[i]) * hw).collect(),
         };
         s3.lambda.clone_from(&s2.lambda);
-        // Predictor: extrapolate the accelerations linearly in time.
-        for i in 0..n {
-            s3.a[i] = self.s1.a[i] + (s2.a[i] - self.s1.a[i]) / GAMMA;
-            s3.alpha[i] = self.s1.alpha[i] + (s2.alpha[i] - self.s1.alpha[i]) / GAMMA;
-        }
+        // Predictor: stage 2's accelerations, held (as stage 2 starts from stage 1's). Their
+        // linear extrapolation a₁ + (a₂ − a₁)/γ was the predictor before: on contact scenes the
+        // accelerations carry the wire's fast modes, which the step does not resolve, and
+        // extrapolating over 1/γ ≈ 1.7 stage lengths amplified them (docs/engine.md has the counts).
+        s3.a.clone_from(&s2.a);
+        s3.alpha.clone_from(&s2.alpha);
         let ok3 = self.solve(sys, s3, t + h, (hd, &base3, &xn.r), &xn)?;
         if !ok3 {
             if crate::debug_enabled() {
