@@ -22,9 +22,35 @@ pub fn skew<T: RealField + Copy>(v: &Vector3<T>) -> Matrix3<T> {
     Matrix3::new(z, -v.z, v.y, v.z, z, -v.x, -v.y, v.x, z)
 }
 
-/// exp(\[ψ\]×), the rotation by |ψ| about ψ/|ψ|.
+/// exp(\[ψ\]×), the rotation by θ = |ψ| about ψ/|ψ|: Rodrigues' formula
+/// I + (sin θ/θ)·\[ψ\]× + ((1 − cos θ)/θ²)·\[ψ\]×², with the two factors from their series below
+/// θ = 1e-2 rad (the increments of a step; no trigonometric call) and in closed form above.
 pub fn exp_so3(psi: &Vector3<f64>) -> Matrix3<f64> {
-    Rotation3::from_scaled_axis(*psi).into_inner()
+    let th2 = psi.norm_squared();
+    let (a, b) = if th2 < 1e-4 {
+        // Truncation below θ⁸/9! < 3e-22.
+        (
+            1.0 - th2 / 6.0 * (1.0 - th2 / 20.0 * (1.0 - th2 / 42.0)),
+            0.5 - th2 / 24.0 * (1.0 - th2 / 30.0 * (1.0 - th2 / 56.0)),
+        )
+    } else {
+        let th = th2.sqrt();
+        let (s, c) = th.sin_cos();
+        (s / th, (1.0 - c) / th2)
+    };
+    let (x, y, z) = (psi.x, psi.y, psi.z);
+    let d = 1.0 - b * th2;
+    Matrix3::new(
+        d + b * x * x,
+        b * x * y - a * z,
+        b * x * z + a * y,
+        b * x * y + a * z,
+        d + b * y * y,
+        b * y * z - a * x,
+        b * x * z - a * y,
+        b * y * z + a * x,
+        d + b * z * z,
+    )
 }
 
 /// The rotation vector ψ with exp(\[ψ\]×) = R (|ψ| ≤ π).
@@ -117,6 +143,15 @@ mod tests {
         let omega = Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)]);
         assert_relative_eq!(omega, dexp(&psi) * psidot, epsilon = 1e-8);
         assert_relative_eq!(dexp_inv_apply(&psi, &omega), psidot, epsilon = 1e-8);
+    }
+
+    #[test]
+    fn exp_so3_is_nalgebra_s_rotation_on_both_sides_of_the_series_bound() {
+        for scale in [0.0, 1e-9, 3e-3, 9.9e-3, 1.01e-2, 0.3, 2.5] {
+            let psi = Vector3::new(0.6, -0.48, 0.64) * scale;
+            let r = Rotation3::from_scaled_axis(psi).into_inner();
+            assert_relative_eq!(exp_so3(&psi), r, epsilon = 4e-16);
+        }
     }
 
     #[test]
