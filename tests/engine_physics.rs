@@ -116,10 +116,7 @@ fn check_tangent_parts(
 }
 
 fn check_tangents(points: ContactPointsSpec, lagged: bool) {
-    let mut sim = rotating_in_contact(points);
-    sim.advance_to(0.012).expect("advance");
-    let t = sim.time();
-    let s = sim.nodes().clone();
+    let (mut sim, t, s) = rotating_at_12_ms(points);
     let n = s.len();
     let model = sim.model_mut();
     // The configuration is curved, in contact, sliding and rotating.
@@ -242,6 +239,15 @@ fn rotating_in_contact(points: ContactPointsSpec) -> Simulation {
     Simulation::new(&valid(&sc)).expect("equilibrium")
 }
 
+/// [`rotating_in_contact`] advanced to 12 ms (curved, in contact, sliding and rotating), with its
+/// time and nodes there.
+fn rotating_at_12_ms(points: ContactPointsSpec) -> (Simulation, f64, NodeStates) {
+    let mut sim = rotating_in_contact(points);
+    sim.advance_to(0.012).expect("advance");
+    let (t, s) = (sim.time(), sim.nodes().clone());
+    (sim, t, s)
+}
+
 /// Loads (f, τ per node) and quadrature rates of one `loads` call, as bits.
 fn load_bits(model: &mut WireModel, t: f64, s: &NodeStates) -> Vec<u64> {
     let n = s.len();
@@ -263,10 +269,7 @@ fn load_bits(model: &mut WireModel, t: f64, s: &NodeStates) -> Vec<u64> {
 #[test]
 fn the_next_evaluation_takes_over_the_report_only_at_the_same_state() {
     for points in BOTH_CONTACT_RULES {
-        let mut sim = rotating_in_contact(points);
-        sim.advance_to(0.012).expect("advance");
-        let t = sim.time();
-        let s = sim.nodes().clone();
+        let (mut sim, t, s) = rotating_at_12_ms(points);
         let mut other = s.clone();
         other.x[4].y += 1e-7;
         let model = sim.model_mut();
@@ -318,10 +321,7 @@ fn the_next_evaluation_takes_over_the_report_only_at_the_same_state() {
 #[test]
 fn lagged_friction_at_its_own_lag_gives_the_thesis_loads() {
     for points in BOTH_CONTACT_RULES {
-        let mut sim = rotating_in_contact(points);
-        sim.advance_to(0.012).expect("advance");
-        let t = sim.time();
-        let s = sim.nodes().clone();
+        let (mut sim, t, s) = rotating_at_12_ms(points);
         let model = sim.model_mut();
         model.release_friction_lag();
         let thesis = loads_of(model, t, &s);
