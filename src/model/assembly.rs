@@ -1263,8 +1263,9 @@ impl WireModel {
     /// Evaluates the loads and returns the report the outputs need (proximal load, stresses,
     /// contact summary, spring force).
     ///
-    /// The evaluation is kept for the next step's first one at the same inputs (see
-    /// [`ReportedEvaluation`]); the model's hints and anchors are left as they were.
+    /// The evaluation is kept for the next step's first one at the same inputs
+    /// (`ReportedEvaluation` in this file): a [`MechanicalSystem::loads`] call whose inputs match
+    /// it bit for bit takes it over. The model's hints and anchors are left as they were.
     pub fn report(&mut self, t: f64, s: &NodeStates) -> Result<LoadReport, SystemError> {
         let rec = &mut self.reported;
         rec.hints.clone_from(&self.hints);
