@@ -252,28 +252,26 @@ impl ReportedEvaluation {
     /// Whether an evaluation at `t` of the nodes `all` with the tip load `tip_load` has exactly
     /// this one's inputs (compared bit for bit) but for node 0's accelerations.
     fn matches(&self, t: f64, all: &NodeStates, tip_load: &(Vector3<f64>, Vector3<f64>)) -> bool {
-        fn same(a: &[f64], b: &[f64]) -> bool {
-            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
-        }
-        fn same_vectors(a: &[Vector3<f64>], b: &[Vector3<f64>]) -> bool {
+        /// Equal lengths and every entry the same bits.
+        fn same<const R: usize, const C: usize>(
+            a: &[SMatrix<f64, R, C>],
+            b: &[SMatrix<f64, R, C>],
+        ) -> bool {
             a.len() == b.len()
-                && a.iter()
-                    .zip(b)
-                    .all(|(x, y)| same(x.as_slice(), y.as_slice()))
+                && a.iter().zip(b).all(|(x, y)| {
+                    x.iter()
+                        .zip(y.iter())
+                        .all(|(p, q)| p.to_bits() == q.to_bits())
+                })
         }
         let r = &self.all;
         self.valid
             && t.to_bits() == self.t.to_bits()
-            && same_vectors(&all.x, &r.x)
-            && same_vectors(&all.v, &r.v)
-            && same_vectors(&all.w, &r.w)
-            && all.r.len() == r.r.len()
-            && all
-                .r
-                .iter()
-                .zip(&r.r)
-                .all(|(x, y)| same(x.as_slice(), y.as_slice()))
-            && same_vectors(
+            && same(&all.x, &r.x)
+            && same(&all.r, &r.r)
+            && same(&all.v, &r.v)
+            && same(&all.w, &r.w)
+            && same(
                 &[tip_load.0, tip_load.1],
                 &[self.tip_load.0, self.tip_load.1],
             )
