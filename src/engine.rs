@@ -64,6 +64,12 @@ impl Snapshot {
     pub fn time(&self) -> f64 {
         self.state.t
     }
+
+    /// Drops the snapshot's share of the integrator's tangents: a snapshot kept only for its
+    /// storage would otherwise make the integrator copy them when it next changes them.
+    pub(crate) fn release_tangents(&mut self) {
+        self.cache = None;
+    }
 }
 
 /// A running simulation.
@@ -78,6 +84,9 @@ pub struct Simulation {
     tip_x0: Vector3<f64>,
     exit_tangent: Vector3<f64>,
     section_modulus_inv: f64,
+    /// [`Simulation::advance_to`]'s snapshot at the start of a chunk, kept for its storage (its
+    /// tangents are dropped after each chunk, so that it never makes the integrator copy them).
+    chunk_start: Option<Snapshot>,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -221,6 +230,7 @@ impl Simulation {
             tip_x0,
             exit_tangent,
             section_modulus_inv: r / i_geom,
+            chunk_start: None,
         })
     }
 
@@ -301,7 +311,13 @@ impl Simulation {
                 // planar state is a 3-D state).
                 self.model.leave_plane();
             }
-            let before = self.snapshot();
+            let mut before = match self.chunk_start.take() {
+                Some(mut snap) => {
+                    self.snapshot_into(&mut snap);
+                    snap
+                }
+                None => self.snapshot(),
+            };
             let res = match &mut self.stepper {
                 Stepper::Implicit(s) => s.advance(&mut self.model, &mut self.state, t_next),
                 Stepper::Explicit(s) => s.advance(&mut self.model, &mut self.state, t_next),
@@ -311,6 +327,8 @@ impl Simulation {
                 self.restore(&before)?;
                 return Err(e.into());
             }
+            before.release_tangents();
+            self.chunk_start = Some(before);
         }
         Ok(())
     }
@@ -323,10 +341,28 @@ impl Simulation {
             hints: self.model.hints().to_vec(),
             anchors: self.model.broad_phase_anchors().to_vec(),
             planar: self.model.plane_of_motion().is_some(),
-            cache: match &self.stepper {
-                Stepper::Implicit(s) => Some(s.cache()),
-                _ => None,
-            },
+            cache: self.stepper_cache(),
+        }
+    }
+
+    /// [`Simulation::snapshot`] into `snap`, reusing its storage (no allocation when it came
+    /// from this simulation: the FMU and [`Simulation::advance_to`] take one at every step).
+    pub fn snapshot_into(&self, snap: &mut Snapshot) {
+        snap.state.clone_from(&self.state);
+        (snap.theta_out, snap.twist_prev) = self.model.tip_twist();
+        snap.hints.clear();
+        snap.hints.extend_from_slice(self.model.hints());
+        snap.anchors.clear();
+        snap.anchors
+            .extend_from_slice(self.model.broad_phase_anchors());
+        snap.planar = self.model.plane_of_motion().is_some();
+        snap.cache = self.stepper_cache();
+    }
+
+    fn stepper_cache(&self) -> Option<StepperCache> {
+        match &self.stepper {
+            Stepper::Implicit(s) => Some(s.cache()),
+            _ => None,
         }
     }
 
@@ -360,10 +396,10 @@ impl Simulation {
     /// All outputs at the current time. Fails (rather than return NaN) if anything is not finite.
     pub fn outputs(&mut self) -> Result<Outputs, EngineError> {
         let t = self.state.t;
-        let nodes = self.state.nodes.clone();
+        let nodes = &self.state.nodes;
         let report = self
             .model
-            .report(t, &nodes)
+            .report(t, nodes)
             .map_err(|e| EngineError::Model(e.0))?;
         let (mut f_prox, m_prox) = report.actuator_wrench;
         if let Some(l0) = self.state.lambda.first() {

@@ -121,6 +121,9 @@ pub struct Instance {
     pub last_successful_time: f64,
     /// Why the last fmi2DoStep returned fmi2Discard (repeated when a call is refused after it).
     pub last_discard: Option<String>,
+    /// The simulation's snapshot at the start of the current step (restored when the step
+    /// fails), kept between steps for its storage.
+    step_start: Option<Snapshot>,
 }
 
 impl Instance {
@@ -140,6 +143,7 @@ impl Instance {
             outputs,
             last_successful_time: 0.0,
             last_discard: None,
+            step_start: None,
         }
     }
 
@@ -599,7 +603,13 @@ impl Instance {
             rotation: shift(motion.rotation),
         }));
         // A failed step leaves the instance exactly at the start of the step.
-        let start = sim.snapshot();
+        let mut start = match self.step_start.take() {
+            Some(mut snap) => {
+                sim.snapshot_into(&mut snap);
+                snap
+            }
+            None => sim.snapshot(),
+        };
         let result = sim
             .advance_to(t1 - offset)
             .map_err(|e| format!("step from t = {t0} s to {t1} s failed: {e}"))
@@ -607,10 +617,14 @@ impl Instance {
                 sim.outputs()
                     .map_err(|e| format!("outputs at t = {t1} s: {e}"))
             });
+        if result.is_err() {
+            let _ = sim.restore(&start);
+        }
+        start.release_tangents();
+        self.step_start = Some(start);
         let mut out = match result {
             Ok(o) => o,
             Err(m) => {
-                let _ = sim.restore(&start);
                 self.last_discard = Some(m.clone());
                 return Err(Failure::Discard(m));
             }

@@ -35,7 +35,7 @@ pub const ROTATION_TOLERANCE_LENGTH: f64 = 0.01;
 
 /// The integrated state: time, free nodes, the scalar quadrature (dissipated energy) and the step
 /// size the controller proposes next.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct IntegratorState {
     pub t: f64,
     pub nodes: NodeStates,
@@ -47,6 +47,27 @@ pub struct IntegratorState {
     /// Constraint forces λ_k \[N\] (link tensions) of the last accepted step; empty when the system
     /// is unconstrained.
     pub lambda: Vec<f64>,
+}
+
+impl Clone for IntegratorState {
+    fn clone(&self) -> Self {
+        IntegratorState {
+            t: self.t,
+            nodes: self.nodes.clone(),
+            quadrature: self.quadrature,
+            h_next: self.h_next,
+            lambda: self.lambda.clone(),
+        }
+    }
+
+    /// Into the storage already there (see [`NodeStates`]' `clone_from`).
+    fn clone_from(&mut self, o: &Self) {
+        self.t = o.t;
+        self.nodes.clone_from(&o.nodes);
+        self.quadrature = o.quadrature;
+        self.h_next = o.h_next;
+        self.lambda.clone_from(&o.lambda);
+    }
 }
 
 /// Counters, for benchmarks and logs.

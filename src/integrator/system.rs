@@ -19,12 +19,32 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 pub type QuadratureRates = Vector2<f64>;
 
 /// Configuration and velocities of the free nodes.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Default, PartialEq)]
 pub struct NodeStates {
     pub x: Vec<Vector3<f64>>,
     pub r: Vec<Matrix3<f64>>,
     pub v: Vec<Vector3<f64>>,
     pub w: Vec<Vector3<f64>>,
+}
+
+impl Clone for NodeStates {
+    fn clone(&self) -> Self {
+        NodeStates {
+            x: self.x.clone(),
+            r: self.r.clone(),
+            v: self.v.clone(),
+            w: self.w.clone(),
+        }
+    }
+
+    /// Field by field, into the storage already there (no allocation once the sizes fit: the
+    /// steppers copy the state at every step).
+    fn clone_from(&mut self, o: &Self) {
+        self.x.clone_from(&o.x);
+        self.r.clone_from(&o.r);
+        self.v.clone_from(&o.v);
+        self.w.clone_from(&o.w);
+    }
 }
 
 impl NodeStates {

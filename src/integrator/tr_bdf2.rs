@@ -85,7 +85,7 @@ impl TangentRefresh {
 }
 
 /// Accelerations of all free nodes at one stage, with the stage's velocities and chart coordinates.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 struct Stage {
     a: Vec<Vector3<f64>>,
     alpha: Vec<Vector3<f64>>,
@@ -310,8 +310,7 @@ pub struct TrBdf2 {
     /// quadrature rates of the state there): the explicit evaluation of a rejected attempt,
     /// reused by the line-search solver when it retries from the same state. None: evaluate.
     first_stage_at: Option<f64>,
-    s2: Stage,
-    s3: Stage,
+    step_storage: StepStorage,
     trial: NodeStates,
     pub stats: IntegratorStats,
 }
@@ -319,12 +318,53 @@ pub struct TrBdf2 {
 /// Base quantities of a stage: v_b, x_b, ω_b, ψ_b with
 /// v = v_b + hd·a, x = x_b + hd·v, ω = ω_b + hd·α, ψ = ψ_b + hd·T(ψ)⁻¹ω; `dxb` = x_b − x_n,
 /// formed from the velocities (not by subtraction).
+#[derive(Debug, Default)]
 struct StageBase {
     vb: Vec<Vector3<f64>>,
     xb: Vec<Vector3<f64>>,
     dxb: Vec<Vector3<f64>>,
     wb: Vec<Vector3<f64>>,
     psib: Vec<Vector3<f64>>,
+}
+
+impl StageBase {
+    /// Sets the `n` nodes' base quantities to `f(i)` = (v_b, x_b, x_b − x_n, ω_b, ψ_b), in the
+    /// storage already there.
+    fn fill(&mut self, n: usize, f: impl Fn(usize) -> [Vector3<f64>; 5]) {
+        for v in [
+            &mut self.vb,
+            &mut self.xb,
+            &mut self.dxb,
+            &mut self.wb,
+            &mut self.psib,
+        ] {
+            v.resize(n, Vector3::zeros());
+        }
+        for i in 0..n {
+            [
+                self.vb[i],
+                self.xb[i],
+                self.dxb[i],
+                self.wb[i],
+                self.psib[i],
+            ] = f(i);
+        }
+    }
+}
+
+/// The storage of one step besides the stepper's own buffers, taken out of the stepper for the
+/// step (so that the stage solver can borrow the stepper mutably beside it) and put back after
+/// it: the two implicit stages, the state at the step's start, the stages' bases and the error
+/// estimate's vectors.
+#[derive(Debug, Default)]
+struct StepStorage {
+    s2: Stage,
+    s3: Stage,
+    xn: NodeStates,
+    base2: StageBase,
+    base3: StageBase,
+    eq: Vec<f64>,
+    keq: Vec<f64>,
 }
 
 impl TrBdf2 {
@@ -369,8 +409,11 @@ impl TrBdf2 {
             last_step: vec![0.0; 7 * n_nodes],
             s1: Stage::new(n_nodes),
             first_stage_at: None,
-            s2: Stage::new(n_nodes),
-            s3: Stage::new(n_nodes),
+            step_storage: StepStorage {
+                s2: Stage::new(n_nodes),
+                s3: Stage::new(n_nodes),
+                ..StepStorage::default()
+            },
             trial: NodeStates::zeros(n_nodes),
             stats: IntegratorStats::default(),
         }
@@ -1335,12 +1378,10 @@ impl TrBdf2 {
         state: &mut IntegratorState,
         h: f64,
     ) -> Result<Option<f64>, IntegrationError> {
-        let mut s2 = std::mem::replace(&mut self.s2, Stage::new(0));
-        let mut s3 = std::mem::replace(&mut self.s3, Stage::new(0));
-        let result = self.step_stages(sys, state, h, &mut s2, &mut s3);
+        let mut storage = std::mem::take(&mut self.step_storage);
+        let result = self.step_stages(sys, state, h, &mut storage);
         sys.release_friction_lag();
-        self.s2 = s2;
-        self.s3 = s3;
+        self.step_storage = storage;
         result
     }
 
@@ -1350,9 +1391,17 @@ impl TrBdf2 {
         sys: &mut S,
         state: &mut IntegratorState,
         h: f64,
-        s2: &mut Stage,
-        s3: &mut Stage,
+        storage: &mut StepStorage,
     ) -> Result<Option<f64>, IntegrationError> {
+        let StepStorage {
+            s2,
+            s3,
+            xn,
+            base2,
+            base3,
+            eq,
+            keq,
+        } = storage;
         let n = self.n;
         let t = state.t;
         self.follow_plane(sys);
@@ -1364,7 +1413,8 @@ impl TrBdf2 {
         if self.project_onto_constraints(sys, t, &mut state.nodes)? {
             self.first_stage_at = None;
         }
-        let xn = state.nodes.clone();
+        xn.clone_from(&state.nodes);
+        let xn = &*xn;
         if sys.chain_lengths().is_some() {
             self.base_n = sys.base_motion(t).0;
             constraints::link_vectors(&self.base_n, &xn.x, &mut self.chain_n);
@@ -1380,7 +1430,7 @@ impl TrBdf2 {
         let p1 = if reuse {
             self.s1.power
         } else {
-            let p = self.explicit_accelerations(sys, t, &xn)?;
+            let p = self.explicit_accelerations(sys, t, xn)?;
             self.s1.power = p;
             self.first_stage_at = Some(t);
             p
@@ -1392,17 +1442,20 @@ impl TrBdf2 {
         }
         let hd = h * D;
         // Stage 2 (trapezoidal rule to t + γh).
-        let base2 = StageBase {
-            vb: (0..n).map(|i| xn.v[i] + self.s1.a[i] * hd).collect(),
-            xb: (0..n).map(|i| xn.x[i] + xn.v[i] * hd).collect(),
-            dxb: (0..n).map(|i| xn.v[i] * hd).collect(),
-            wb: (0..n).map(|i| xn.w[i] + self.s1.alpha[i] * hd).collect(),
-            psib: (0..n).map(|i| xn.w[i] * hd).collect(),
-        };
+        let s1 = &self.s1;
+        base2.fill(n, |i| {
+            [
+                xn.v[i] + s1.a[i] * hd,
+                xn.x[i] + xn.v[i] * hd,
+                xn.v[i] * hd,
+                xn.w[i] + s1.alpha[i] * hd,
+                xn.w[i] * hd,
+            ]
+        });
         s2.a.clone_from(&self.s1.a);
         s2.alpha.clone_from(&self.s1.alpha);
         s2.lambda.clone_from(&self.s1.lambda);
-        let ok2 = self.solve(sys, s2, t + GAMMA * h, (hd, &base2, &xn.r), &xn)?;
+        let ok2 = self.solve(sys, s2, t + GAMMA * h, (hd, base2, &xn.r), xn)?;
         if !ok2 {
             if crate::debug_enabled() {
                 eprintln!("t {t:.6e} h {h:.3e}: stage 2 Newton failed");
@@ -1414,17 +1467,16 @@ impl TrBdf2 {
         }
         // Stage 3 (BDF2 to t + h).
         let hw = h * W;
-        let base3 = StageBase {
-            vb: (0..n)
-                .map(|i| xn.v[i] + (self.s1.a[i] + s2.a[i]) * hw)
-                .collect(),
-            xb: (0..n).map(|i| xn.x[i] + (xn.v[i] + s2.v[i]) * hw).collect(),
-            dxb: (0..n).map(|i| (xn.v[i] + s2.v[i]) * hw).collect(),
-            wb: (0..n)
-                .map(|i| xn.w[i] + (self.s1.alpha[i] + s2.alpha[i]) * hw)
-                .collect(),
-            psib: (0..n).map(|i| (xn.w[i] + s2.psidot[i]) * hw).collect(),
-        };
+        let s1 = &self.s1;
+        base3.fill(n, |i| {
+            [
+                xn.v[i] + (s1.a[i] + s2.a[i]) * hw,
+                xn.x[i] + (xn.v[i] + s2.v[i]) * hw,
+                (xn.v[i] + s2.v[i]) * hw,
+                xn.w[i] + (s1.alpha[i] + s2.alpha[i]) * hw,
+                (xn.w[i] + s2.psidot[i]) * hw,
+            ]
+        });
         s3.lambda.clone_from(&s2.lambda);
         // Predictor: stage 2's accelerations, held (as stage 2 starts from stage 1's). Their
         // linear extrapolation a₁ + (a₂ − a₁)/γ was the predictor before: on contact scenes the
@@ -1432,7 +1484,7 @@ impl TrBdf2 {
         // extrapolating over 1/γ ≈ 1.7 stage lengths amplified them (docs/engine.md has the counts).
         s3.a.clone_from(&s2.a);
         s3.alpha.clone_from(&s2.alpha);
-        let ok3 = self.solve(sys, s3, t + h, (hd, &base3, &xn.r), &xn)?;
+        let ok3 = self.solve(sys, s3, t + h, (hd, base3, &xn.r), xn)?;
         if !ok3 {
             if crate::debug_enabled() {
                 eprintln!("t {t:.6e} h {h:.3e}: stage 3 Newton failed");
@@ -1444,7 +1496,8 @@ impl TrBdf2 {
         }
         // Error estimate e = h·Σ(b − b̂)ⱼkⱼ for (x, ψ, v, ω), filtered by (I − hd·J)⁻¹:
         // (M − hd·C − (hd)²K)·z_u = M·e_u + hd·K·e_q, z_q = e_q + hd·z_u.
-        let mut eq = vec![0.0; 6 * n];
+        eq.resize(6 * n, 0.0);
+        keq.resize(6 * n, 0.0);
         for i in 0..n {
             let ex = (xn.v[i] * E1 + s2.v[i] * E2 + s3.v[i] * E3) * h;
             let ep = (xn.w[i] * E1 + s2.psidot[i] * E2 + s3.psidot[i] * E3) * h;
@@ -1453,8 +1506,7 @@ impl TrBdf2 {
                 eq[6 * i + 3 + a] = ep[a];
             }
         }
-        let mut keq = vec![0.0; 6 * n];
-        self.cache.k.mul_vec(&eq, &mut keq);
+        self.cache.k.mul_vec(eq, keq);
         for i in 0..n {
             let ev = (self.s1.a[i] * E1 + s2.a[i] * E2 + s3.a[i] * E3) * h;
             let ew = (self.s1.alpha[i] * E1 + s2.alpha[i] * E2 + s3.alpha[i] * E3) * h;
