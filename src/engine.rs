@@ -311,13 +311,8 @@ impl Simulation {
                 // planar state is a 3-D state).
                 self.model.leave_plane();
             }
-            let mut before = match self.chunk_start.take() {
-                Some(mut snap) => {
-                    self.snapshot_into(&mut snap);
-                    snap
-                }
-                None => self.snapshot(),
-            };
+            let kept = self.chunk_start.take();
+            let mut before = self.snapshot_reusing(kept);
             let res = match &mut self.stepper {
                 Stepper::Implicit(s) => s.advance(&mut self.model, &mut self.state, t_next),
                 Stepper::Explicit(s) => s.advance(&mut self.model, &mut self.state, t_next),
@@ -345,9 +340,19 @@ impl Simulation {
         }
     }
 
-    /// [`Simulation::snapshot`] into `snap`, reusing its storage (no allocation when it came
-    /// from this simulation: the FMU and [`Simulation::advance_to`] take one at every step).
-    pub fn snapshot_into(&self, snap: &mut Snapshot) {
+    /// [`Simulation::snapshot`] in the storage of `kept` when there is one (no allocation when it
+    /// came from this simulation: the FMU and [`Simulation::advance_to`] take one at every step).
+    pub fn snapshot_reusing(&self, kept: Option<Snapshot>) -> Snapshot {
+        match kept {
+            Some(mut snap) => {
+                self.snapshot_into(&mut snap);
+                snap
+            }
+            None => self.snapshot(),
+        }
+    }
+
+    fn snapshot_into(&self, snap: &mut Snapshot) {
         snap.state.clone_from(&self.state);
         (snap.theta_out, snap.twist_prev) = self.model.tip_twist();
         snap.hints.clear();

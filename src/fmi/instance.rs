@@ -603,13 +603,7 @@ impl Instance {
             rotation: shift(motion.rotation),
         }));
         // A failed step leaves the instance exactly at the start of the step.
-        let mut start = match self.step_start.take() {
-            Some(mut snap) => {
-                sim.snapshot_into(&mut snap);
-                snap
-            }
-            None => sim.snapshot(),
-        };
+        let mut start = sim.snapshot_reusing(self.step_start.take());
         let result = sim
             .advance_to(t1 - offset)
             .map_err(|e| format!("step from t = {t0} s to {t1} s failed: {e}"))

@@ -44,7 +44,10 @@ pub(crate) fn progress(it: usize, rate: f64, refreshed: bool) -> Progress {
 /// non-symmetric tangents, left to the rate test) or when it does not overshoot the minimum
 /// (g(1) ≤ ½|g0|); otherwise the root of g in (0, 1) is bracketed and found by the Illinois
 /// method (regula falsi, halving the weight of an end kept twice) to |g| ≤ 0.3·|g0|, in at most
-/// `max_evaluations` more evaluations; a point that cannot be evaluated counts as beyond the
+/// `max_evaluations` more evaluations, each trial kept at least 10 % of the bracket from either
+/// end: regula falsi on a slope that is steep beyond the minimum (the friction's, saturating past
+/// a reversal of the sliding) otherwise creeps up from the low end in small steps, and each step
+/// is a load evaluation; a point that cannot be evaluated counts as beyond the
 /// minimum. Returns the s the iterate was left at, its last evaluation being there; None when no
 /// point along d could be evaluated.
 pub(crate) fn line_search(
@@ -68,7 +71,7 @@ pub(crate) fn line_search(
         } else {
             0.5 * (lo + hi)
         };
-        let s = s.clamp(lo + 0.01 * (hi - lo), hi - 0.01 * (hi - lo));
+        let s = s.clamp(lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo));
         s_now = s;
         last = slope_at(s);
         match last {
@@ -121,6 +124,35 @@ mod tests {
         let s = line_search(slope(0.3, 0.0), 8, |s| Some(slope(0.3, s))).unwrap();
         assert!(slope(0.3, s).abs() <= 0.3 * slope(0.3, 0.0).abs(), "s {s}");
         assert!((s - 0.3).abs() < 0.01, "s {s}");
+    }
+
+    /// A slope steep beyond the minimum (at s = m, g(1) hundreds of times |g(0)|), as the
+    /// friction's is past a reversal of the sliding.
+    fn steep_slope(m: f64, s: f64) -> f64 {
+        -1.0 + (10.0 * s).exp_m1() / (10.0 * m).exp_m1()
+    }
+
+    #[test]
+    fn line_search_does_not_creep_along_a_slope_steep_beyond_the_minimum() {
+        for (m, max_evaluations) in [(0.2, 3), (0.45, 7)] {
+            let mut evaluations = 0;
+            let s = line_search(steep_slope(m, 0.0), 8, |s| {
+                evaluations += 1;
+                Some(steep_slope(m, s))
+            })
+            .unwrap();
+            assert!(
+                steep_slope(m, s).abs() <= 0.3,
+                "m {m}: s {s}, slope {}",
+                steep_slope(m, s)
+            );
+            // With trials only 1 % of the bracket from its ends, both searches used up their
+            // 8 trials and ended short of the tolerance (s = 0.08 and 0.37).
+            assert!(
+                evaluations <= max_evaluations,
+                "m {m}: {evaluations} evaluations"
+            );
+        }
     }
 
     #[test]
