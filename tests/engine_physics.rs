@@ -723,3 +723,61 @@ fn hrz_lumping_adds_the_centerline_rotary_inertia_about_the_bending_axes_only() 
         }
     }
 }
+
+/// The planar model's tangents are the 3-D model's, restricted to the in-plane degrees of
+/// freedom: K_planar = P·K_3D·P with P = diag(b·bᵀ) per node (b the plane's basis), for both
+/// contact rules, with and without the lagged friction, on a wire sliding in contact.
+#[test]
+fn planar_tangents_are_the_3d_tangents_restricted_to_the_plane() {
+    for points in BOTH_CONTACT_RULES {
+        for lagged in [false, true] {
+            let mut sc = scene("ch4_translation.json");
+            sc.tube.as_mut().expect("tube").contact_points = points;
+            sc.contact.mu = 0.5;
+            let v = valid(&sc);
+            let plane = v.fidelity.planar.expect("the scene is planar");
+            let mut sim = Simulation::new(&v).expect("equilibrium");
+            sim.advance_to(0.05).expect("advance");
+            let (t, s) = (sim.time(), sim.nodes().clone());
+            let n = s.len();
+            let model = sim.model_mut();
+            let report = model.report(t, &s).unwrap();
+            assert!(
+                report.contact.count >= 5,
+                "contacts {}",
+                report.contact.count
+            );
+            assert!(s.v.iter().any(|v| v.norm() > 1e-3), "the wire slides");
+            if lagged {
+                model.lag_friction();
+            }
+            let dense = |model: &mut WireModel| {
+                let mut k = BlockTridiagonal::<6>::zeros(n);
+                let mut c = BlockTridiagonal::<6>::zeros(n);
+                model.tangents(t, &s, &mut k, &mut c).unwrap();
+                (k.to_dense(), c.to_dense())
+            };
+            let (kp, cp) = dense(model);
+            model.set_plane_of_motion(None);
+            let (k3, c3) = dense(model);
+            model.set_plane_of_motion(Some(plane));
+            model.release_friction_lag();
+            let b = plane.in_plane_basis();
+            let mut p = nalgebra::DMatrix::<f64>::zeros(6 * n, 6 * n);
+            for i in 0..n {
+                p.view_mut((6 * i, 6 * i), (6, 6))
+                    .copy_from(&(b * b.transpose()));
+            }
+            let rel = |a: &nalgebra::DMatrix<f64>, full: &nalgebra::DMatrix<f64>| {
+                let r = &p * full * &p;
+                (a - &r).amax() / r.amax().max(f64::MIN_POSITIVE)
+            };
+            let (ek, ec) = (rel(&kp, &k3), rel(&cp, &c3));
+            println!(
+                "{points:?}, lagged {lagged}: |K_planar − P·K·P| {ek:.1e}, |C_planar − P·C·P| {ec:.1e} (relative)"
+            );
+            assert!(cp.amax() > 0.0 && kp.amax() > 0.0);
+            assert!(ek < 1e-12 && ec < 1e-12, "{points:?}, lagged {lagged}");
+        }
+    }
+}

@@ -320,6 +320,10 @@ struct SeedBasis<const M: usize> {
     b: SMatrix<f64, 6, M>,
     /// `b` is the identity (the 3-D model): Jacobians are copied, not projected.
     identity: bool,
+    /// Every column of `b` is ±1 in one row and zero elsewhere (a plane of motion spanned by
+    /// two coordinate axes): (row, sign) of each column, with which the projection
+    /// B·(Bᵀ·J)·Bᵀ is a scatter of J's entries, the same numbers without the products by zero.
+    selection: Option<[(usize, f64); M]>,
 }
 
 impl SeedBasis<6> {
@@ -327,15 +331,27 @@ impl SeedBasis<6> {
         SeedBasis {
             b: SMatrix::identity(),
             identity: true,
+            selection: None,
         }
     }
 }
 
 impl SeedBasis<3> {
     fn planar(p: &PlaneOfMotion) -> Self {
+        let b = p.in_plane_basis();
+        let mut sel = [(0, 0.0); 3];
+        let mut all_unit = true;
+        for (col, slot) in sel.iter_mut().enumerate() {
+            let mut nonzero = (0..6).filter(|&r| b[(r, col)] != 0.0);
+            match (nonzero.next(), nonzero.next()) {
+                (Some(r), None) if b[(r, col)].abs() == 1.0 => *slot = (r, b[(r, col)]),
+                _ => all_unit = false,
+            }
+        }
         SeedBasis {
-            b: p.in_plane_basis(),
+            b,
             identity: false,
+            selection: all_unit.then_some(sel),
         }
     }
 }
@@ -424,6 +440,17 @@ impl<const M: usize> SeedBasis<M> {
             }
             return out;
         }
+        if let Some(sel) = &self.selection {
+            // out[(6p + rᵢ, 6q + rⱼ)] = sᵢ·(sᵢ·J[(6p + rᵢ, Mq + j)])·sⱼ with sᵢ² = 1.
+            for (pr, pc) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+                for &(ri, _) in sel {
+                    for (jc, &(rj, sj)) in sel.iter().enumerate() {
+                        out[(6 * pr + ri, 6 * pc + rj)] = j[(6 * pr + ri, M * pc + jc)] * sj;
+                    }
+                }
+            }
+            return out;
+        }
         for (pr, pc) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
             let jb = j.fixed_view::<6, M>(6 * pr, M * pc);
             let red = self.b.transpose() * jb;
@@ -453,6 +480,15 @@ impl<const M: usize> SeedBasis<M> {
             for r in 0..6 {
                 for c in 0..M {
                     out[(r, c)] = j[(r, c)];
+                }
+            }
+            return out;
+        }
+        if let Some(sel) = &self.selection {
+            let mut out = Matrix6::zeros();
+            for &(ri, _) in sel {
+                for (jc, &(rj, sj)) in sel.iter().enumerate() {
+                    out[(ri, rj)] = j[(ri, jc)] * sj;
                 }
             }
             return out;
@@ -1671,6 +1707,42 @@ impl MechanicalSystem for WireModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// On a plane spanned by coordinate axes (normal −Y: e2 = −Z, a sign to carry), the scatter
+    /// of [`SeedBasis::selection`] gives the projected Jacobians B·(Bᵀ·J)·Bᵀ bit for bit.
+    #[test]
+    fn planar_jacobian_scatter_equals_the_projection() {
+        let normal = -Vector3::y();
+        let plane = PlaneOfMotion {
+            normal,
+            e1: Vector3::x(),
+            e2: normal.cross(&Vector3::x()),
+        };
+        let fast = SeedBasis::planar(&plane);
+        assert!(fast.selection.is_some());
+        let generic = SeedBasis {
+            selection: None,
+            ..fast
+        };
+        let loads: [Vector3<DualSVec64<6>>; 4] = std::array::from_fn(|blk| {
+            Vector3::from_fn(|a, _| {
+                let eps = SVector::<f64, 6>::from_fn(|j, _| {
+                    ((7 * blk + 3 * a + j) as f64 * 0.37).sin() * 10f64.powi(j as i32 - 2)
+                });
+                DualSVec64::new(0.0, Derivative::some(eps))
+            })
+        });
+        let (a, b) = (fast.jacobian(&loads), generic.jacobian(&loads));
+        assert!(b.amax() > 0.0);
+        assert_eq!(a, b);
+        let pair = [loads[0], loads[1]];
+        for node in 0..2 {
+            assert_eq!(
+                fast.node_block(&pair, node),
+                generic.node_block(&pair, node)
+            );
+        }
+    }
 
     /// The nodal loads of a point load are the transpose of the point's rate map (virtual work:
     /// F·v(ξ) + M·ω(ξ) = Σ f_i·v_i + τ_i·ω_i for any rates), and ξ = ½ is the thesis' midpoint.
