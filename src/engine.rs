@@ -296,7 +296,10 @@ impl Simulation {
 
     /// Advances to time `t_end` ≥ now with adaptive internal steps, tracking the tip twist.
     /// On failure the simulation is left at the last good chunk boundary (chunks of four
-    /// `max_step`), never half-way through a step.
+    /// `max_step`), never half-way through a step, with the integrator's tangents forgotten (the
+    /// chunk's snapshot does not share them: a share would make the integrator copy them at the
+    /// chunk's first change of its iteration matrix; a caller that needs the exact continuation,
+    /// as the FMU's rollback does, restores a [`Simulation::snapshot`] of its own).
     pub fn advance_to(&mut self, t_end: f64) -> Result<(), EngineError> {
         let max_chunk = self.scene.solver.max_step.max(1e-6) * 4.0;
         while self.state.t < t_end {
@@ -313,6 +316,7 @@ impl Simulation {
             }
             let kept = self.chunk_start.take();
             let mut before = self.snapshot_reusing(kept);
+            before.release_tangents();
             let res = match &mut self.stepper {
                 Stepper::Implicit(s) => s.advance(&mut self.model, &mut self.state, t_next),
                 Stepper::Explicit(s) => s.advance(&mut self.model, &mut self.state, t_next),
@@ -322,7 +326,6 @@ impl Simulation {
                 self.restore(&before)?;
                 return Err(e.into());
             }
-            before.release_tangents();
             self.chunk_start = Some(before);
         }
         Ok(())

@@ -101,33 +101,39 @@ pub fn add_blocks(
         }
         return;
     };
+    // Only the blocks' non-zero entries are added (the geometric stiffness in the translations'
+    // 3×3 and the link direction in row and column 6), not whole 7×7 blocks.
+    let add_h = |m: &mut SMatrix<f64, 7, 7>, h: &Matrix3<f64>, sign: f64| {
+        for c in 0..3 {
+            for r in 0..3 {
+                m[(r, c)] += sign * h[(r, c)];
+            }
+        }
+    };
     for k in 0..n {
         let e = links[k].e;
         let h: Matrix3<f64> =
             (Matrix3::identity() - e * e.transpose()) * (geo_scale * lambda[k] / links[k].l);
         // Node k is the distal end of link k.
-        let mut d = SMatrix::<f64, 7, 7>::zeros();
+        let d = a.diag_mut(k);
+        add_h(d, &h, 1.0);
         for r in 0..3 {
-            d[(r, 6)] = e[r];
-            d[(6, r)] = e[r];
+            d[(r, 6)] += e[r];
+            d[(6, r)] += e[r];
         }
-        d.fixed_view_mut::<3, 3>(0, 0).copy_from(&h);
-        a.add_block(k, k, &d);
         if k >= 1 {
             // Node k − 1 is the proximal end of link k.
-            let mut dp = SMatrix::<f64, 7, 7>::zeros();
-            dp.fixed_view_mut::<3, 3>(0, 0).copy_from(&h);
-            a.add_block(k - 1, k - 1, &dp);
-            let mut up = SMatrix::<f64, 7, 7>::zeros(); // block (k − 1, k)
-            let mut lo = SMatrix::<f64, 7, 7>::zeros(); // block (k, k − 1)
+            add_h(a.diag_mut(k - 1), &h, 1.0);
+            let up = a.upper_mut(k - 1); // block (k − 1, k)
+            add_h(up, &h, -1.0);
             for r in 0..3 {
-                up[(r, 6)] = -e[r];
-                lo[(6, r)] = -e[r];
+                up[(r, 6)] += -e[r];
             }
-            up.fixed_view_mut::<3, 3>(0, 0).copy_from(&(-h));
-            lo.fixed_view_mut::<3, 3>(0, 0).copy_from(&(-h));
-            a.add_block(k - 1, k, &up);
-            a.add_block(k, k - 1, &lo);
+            let lo = a.lower_mut(k); // block (k, k − 1)
+            add_h(lo, &h, -1.0);
+            for r in 0..3 {
+                lo[(6, r)] += -e[r];
+            }
         }
     }
 }

@@ -583,12 +583,12 @@ impl TrBdf2 {
         lambda: &[f64],
     ) -> bool {
         let n = self.n;
+        let hd2 = hd * hd;
         self.a_mat.set_zero();
         for i in 0..n {
             let d = self.a_mat.diag_mut(i);
             let (kt, ct) = (&self.cache.k, &self.cache.c);
-            let kd = -ct.diag(i) * hd - kt.diag(i) * (hd * hd);
-            d.fixed_view_mut::<6, 6>(0, 0).copy_from(&kd);
+            damping_and_stiffness(d, ct.diag(i), kt.diag(i), hd, hd2);
             let m = sys.mass(i);
             for a in 0..3 {
                 d[(a, a)] += m;
@@ -599,16 +599,20 @@ impl TrBdf2 {
             let mut rot = d.fixed_view_mut::<3, 3>(3, 3);
             rot += js + gyro;
             if i + 1 < n {
-                let up = -ct.upper(i) * hd - kt.upper(i) * (hd * hd);
-                self.a_mat
-                    .upper_mut(i)
-                    .fixed_view_mut::<6, 6>(0, 0)
-                    .copy_from(&up);
-                let lo = -ct.lower(i + 1) * hd - kt.lower(i + 1) * (hd * hd);
-                self.a_mat
-                    .lower_mut(i + 1)
-                    .fixed_view_mut::<6, 6>(0, 0)
-                    .copy_from(&lo);
+                damping_and_stiffness(
+                    self.a_mat.upper_mut(i),
+                    ct.upper(i),
+                    kt.upper(i),
+                    hd,
+                    hd2,
+                );
+                damping_and_stiffness(
+                    self.a_mat.lower_mut(i + 1),
+                    ct.lower(i + 1),
+                    kt.lower(i + 1),
+                    hd,
+                    hd2,
+                );
             }
         }
         let links = sys.chain_lengths().map(|_| &self.links[..]);
@@ -1633,3 +1637,22 @@ impl super::StepMethod for TrBdf2 {
         self.step_impl(sys, state, h)
     }
 }
+
+/// The stiffness and damping part of an iteration-matrix block: its top-left 6×6 set to
+/// −C·h_d − K·h_d² (`hd2` = h_d²), entry by entry (the same operations, in the same order, as the
+/// matrix expression, without its temporaries).
+#[inline]
+fn damping_and_stiffness(
+    out: &mut SMatrix<f64, 7, 7>,
+    c: &SMatrix<f64, 6, 6>,
+    k: &SMatrix<f64, 6, 6>,
+    hd: f64,
+    hd2: f64,
+) {
+    for col in 0..6 {
+        for row in 0..6 {
+            out[(row, col)] = -c[(row, col)] * hd - k[(row, col)] * hd2;
+        }
+    }
+}
+

@@ -71,7 +71,8 @@ impl<const B: usize> BlockTridiagonal<B> {
             .chain(self.diag.iter_mut())
             .chain(self.upper.iter_mut())
         {
-            m.fill(0.0);
+            // The slice's fill, not the matrix's element iterator: a plain store loop.
+            m.as_mut_slice().fill(0.0);
         }
     }
 

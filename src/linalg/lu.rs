@@ -407,7 +407,7 @@ fn norm1<const B: usize>(a: &BlockTridiagonal<B>) -> f64 {
     best
 }
 
-/// Whether every entry is finite (branch-free: v·0 is NaN for ±∞ and NaN).
+/// Whether every entry is finite.
 fn all_finite<const B: usize>(m: &SMatrix<f64, B, B>) -> bool {
-    m.iter().fold(0.0f64, |probe, &v| probe + v * 0.0) == 0.0
+    m.as_slice().iter().all(|v| v.is_finite())
 }
