@@ -286,6 +286,13 @@ impl Simulation {
         }
     }
 
+    /// Forgets the integrator's kept tangents and factorisation: the next step evaluates them
+    /// afresh, as it does after the planar model drops to 3-D (a change of the model under a
+    /// running integrator, or a comparison run that must do the same work from an instant on).
+    pub fn forget_tangents(&mut self) {
+        self.invalidate_caches();
+    }
+
     fn invalidate_caches(&mut self) {
         match &mut self.stepper {
             Stepper::Implicit(s) => s.invalidate(),

@@ -229,24 +229,38 @@ fn planar_model_drops_to_3d_when_the_rotation_starts() {
     // While planar (t ≤ 1.75 s, the first 70 samples): the same as the 3-D model.
     let split = 70;
     let (worst, col) = worst_difference_all(&a[..split], &b[..split]);
-    // From the switch on both are the 3-D model; they start from states that differ by the 3-D
-    // run's round-off out of the plane, and this stick-slip run carries a round-off-sized change
-    // on like the same run with its tolerance changed by one part in a million does.
+    // The switch at 1.75 s (the first chunk with a rotation) forgets the planar tangents; the
+    // 3-D run that forgets its own there does the same work from the same state, up to the
+    // round-off out of the plane of its first 1.75 s.
+    let v3 = full.validate().unwrap();
+    let mut sim3 = Simulation::new(&v3).unwrap();
+    let mut c = Vec::new();
+    for k in 1..=100 {
+        sim3.advance_to(k as f64 * 0.025).unwrap();
+        if k == split {
+            sim3.forget_tangents();
+        }
+        c.push(sim3.outputs().unwrap().values().to_vec());
+    }
+    let (after, col_after) = worst_difference(&a[split..], &c[split..]);
+    // Against the 3-D run that keeps its tangents, the difference is of the Newton tolerance's
+    // size, like the same run with its tolerance changed by a part in a million.
+    let (kept, _) = worst_difference(&a[split..], &b[split..]);
     let mut nudged = full.clone();
     nudged.solver.rtol *= 1.000001;
-    let (c, _) = run(&nudged, 2.5, 0.025);
-    let (after, col_after) = worst_difference(&a[split..], &b[split..]);
-    let (sensitivity, _) = worst_difference(&c[split..], &b[split..]);
+    let (d, _) = run(&nudged, 2.5, 0.025);
+    let (sensitivity, _) = worst_difference(&d[split..], &b[split..]);
     println!(
-        "ch5_combined, planar until 1.75 s then 3-D, against 3-D throughout: up to 1.75 s largest output difference {worst:.2e} ({}); after it {after:.2e} ({}), a 1e-6 change of rtol: {sensitivity:.2e}",
+        "ch5_combined, planar until 1.75 s then 3-D: up to 1.75 s largest output difference from 3-D throughout {worst:.2e} ({}); after it {after:.2e} ({}) from the 3-D run that forgets its tangents at 1.75 s, {kept:.2e} from the one that keeps them (a 1e-6 change of rtol: {sensitivity:.2e})",
         COLUMNS[col].0, COLUMNS[col_after].0
     );
     assert!(worst <= 1e-6, "{} differs by {worst:e}", COLUMNS[col].0);
     assert!(
-        after < 5.0 * sensitivity.max(1e-8),
-        "after the switch {} differs by {after:e}, more than round-off does ({sensitivity:e})",
+        after <= 1e-9,
+        "after the switch {} differs by {after:e} from the 3-D run with the same tangents",
         COLUMNS[col_after].0
     );
+    assert!(kept < 1e-4, "{kept:e} from the 3-D run");
 }
 
 #[test]

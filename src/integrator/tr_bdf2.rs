@@ -599,13 +599,7 @@ impl TrBdf2 {
             let mut rot = d.fixed_view_mut::<3, 3>(3, 3);
             rot += js + gyro;
             if i + 1 < n {
-                damping_and_stiffness(
-                    self.a_mat.upper_mut(i),
-                    ct.upper(i),
-                    kt.upper(i),
-                    hd,
-                    hd2,
-                );
+                damping_and_stiffness(self.a_mat.upper_mut(i), ct.upper(i), kt.upper(i), hd, hd2);
                 damping_and_stiffness(
                     self.a_mat.lower_mut(i + 1),
                     ct.lower(i + 1),
@@ -1655,4 +1649,3 @@ fn damping_and_stiffness(
         }
     }
 }
-

@@ -1,11 +1,15 @@
 //! The wire model's loads and tangents: internal beam forces, wall contact, tip spring, gravity.
 //!
 //! Loads are evaluated in f64 on the hot path. The tangents K = ∂(f, τ)/∂(δx, δθ) and
-//! C = ∂(f, τ)/∂(v, ω) are exact: every element, contact point and the tip spring is evaluated again
-//! on 12-component dual numbers (num-dual) seeded with the local nodal increments, which is the chain
-//! rule applied to the closed-form expressions of [`beam`](super::beam) and
-//! [`contact`](super::contact), not a finite difference. Every contribution involves one node or the
-//! two nodes of one element, so K and C are block-tridiagonal with 6×6 blocks.
+//! C = ∂(f, τ)/∂(v, ω) are exact. K: every element, contact point and the tip spring is evaluated
+//! again on 12-component dual numbers (num-dual) seeded with the local nodal increments, which is
+//! the chain rule applied to the closed-form expressions of [`beam`](super::beam) and
+//! [`contact`](super::contact), not a finite difference. C (the contact's damping and friction, the
+//! only loads that depend on the rates): each contact point's 6×6 rate Jacobian in closed form
+//! ([`ContactLaw::load_rate_jacobian`], [`ContactLaw::lagged_friction_rate_jacobian`]), mapped to
+//! the nodes as Gᵀ·C·G with G the Hermite rate map (`Hermite::rate_map`; the nodal loads are
+//! Gᵀ·(F, M)). Every contribution involves one node or the two nodes of one element, so K and C
+//! are block-tridiagonal with 6×6 blocks.
 
 use super::beam::{element_loads, ElementProps};
 use super::contact::{ContactLaw, LaggedNormal};
@@ -14,7 +18,7 @@ use super::{MotionSource, ProfileMotion, ProximalMotion};
 use crate::geometry::{Centerline, ProjectionHint};
 use crate::integrator::{MechanicalSystem, NodeStates, QuadratureRates, SystemError, TangentPart};
 use crate::linalg::BlockTridiagonal;
-use crate::math::{c, exp_so3};
+use crate::math::{c, exp_so3, skew};
 use crate::scene::{ContactPoints, MassLumping, PlaneOfMotion, ValidatedScene};
 use nalgebra::{Matrix3, Matrix6, RealField, SMatrix, SVector, Vector3};
 use num_dual::{Derivative, DualSVec64};
@@ -460,6 +464,40 @@ impl<const M: usize> SeedBasis<M> {
         out
     }
 
+    /// P·J·P for a one-node 6×6 tangent J in the full coordinates, P = b·bᵀ: the model's own
+    /// rows and columns of J (J itself for the 3-D model).
+    fn project(&self, j: &Matrix6<f64>) -> Matrix6<f64> {
+        if self.identity {
+            return *j;
+        }
+        if let Some(sel) = &self.selection {
+            // P is 1 on the selected diagonal entries (sᵢ² = 1) and 0 elsewhere.
+            let mut out = Matrix6::zeros();
+            for &(ri, _) in sel {
+                for &(rj, _) in sel {
+                    out[(ri, rj)] = j[(ri, rj)];
+                }
+            }
+            return out;
+        }
+        let p = self.b * self.b.transpose();
+        p * j * p
+    }
+
+    /// [`SeedBasis::project`] block by block on a two-node 12×12 tangent.
+    fn project_pair(&self, j: &SMatrix<f64, 12, 12>) -> SMatrix<f64, 12, 12> {
+        if self.identity {
+            return *j;
+        }
+        let mut out = SMatrix::<f64, 12, 12>::zeros();
+        for (pr, pc) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+            let blk: Matrix6<f64> = j.fixed_view::<6, 6>(6 * pr, 6 * pc).into_owned();
+            out.fixed_view_mut::<6, 6>(6 * pr, 6 * pc)
+                .copy_from(&self.project(&blk));
+        }
+        out
+    }
+
     /// A one-node 6×6 tangent from the derivatives (6 outputs × the M seeds at `node`).
     fn node_block<const N: usize>(
         &self,
@@ -595,6 +633,32 @@ impl Hermite {
                 + wq.cross(&exq) * c::<T>(self.g4),
             wp * c::<T>(1.0 - self.xi) + wq * c::<T>(self.xi),
         )
+    }
+
+    /// The linear map G (6×12) of [`Hermite::rates`] from the nodal rates (v_p, ω_p, v_q, ω_q) to
+    /// (v, ω) at ξ: v = H₁v_p − l₀H₂[e_x^p]×ω_p + H₃v_q − l₀H₄[e_x^q]×ω_q, ω = (1 − ξ)ω_p + ξω_q.
+    /// [`Hermite::distribute`] is its transpose, so a point's rate Jacobian C maps to the nodes
+    /// as Gᵀ·C·G.
+    fn rate_map(&self, rp: &Matrix3<f64>, rq: &Matrix3<f64>) -> SMatrix<f64, 6, 12> {
+        let exp: Vector3<f64> = rp.column(0).into();
+        let exq: Vector3<f64> = rq.column(0).into();
+        let (g2, g4) = if self.xi == 0.5 {
+            (self.g2, -self.g2)
+        } else {
+            (self.g2, self.g4)
+        };
+        let mut g = SMatrix::<f64, 6, 12>::zeros();
+        let id = Matrix3::<f64>::identity();
+        g.fixed_view_mut::<3, 3>(0, 0).copy_from(&(id * self.h1));
+        g.fixed_view_mut::<3, 3>(0, 3)
+            .copy_from(&(skew(&exp) * -g2));
+        g.fixed_view_mut::<3, 3>(0, 6).copy_from(&(id * self.h3));
+        g.fixed_view_mut::<3, 3>(0, 9)
+            .copy_from(&(skew(&exq) * -g4));
+        g.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(id * (1.0 - self.xi)));
+        g.fixed_view_mut::<3, 3>(3, 9).copy_from(&(id * self.xi));
+        g
     }
 
     /// Virtual-work-consistent nodal loads (f_p, τ_p, f_q, τ_q) of a load (F, M) at ξ.
@@ -1426,12 +1490,10 @@ impl WireModel {
                         if free && lag.is_none() {
                             continue;
                         }
-                        let v = basis.seed::<N>(&all.v[i], 0, 1);
-                        let w = basis.seed::<N>(&all.w[i], 3, 1);
+                        let (vo, wo) = (&all.v[i], &all.w[i]);
                         if let (Some(lag), true) = (&lag, with_c) {
-                            let fr = tube.law.lagged_friction(&v, &w, lag);
-                            let jc = basis.node_block(&[fr.force, fr.moment], 1);
-                            cm.add_block(i - 1, i - 1, &jc);
+                            let jc = tube.law.lagged_friction_rate_jacobian(vo, wo, lag);
+                            cm.add_block(i - 1, i - 1, &basis.project(&jc));
                         }
                         if free {
                             continue;
@@ -1442,14 +1504,21 @@ impl WireModel {
                         if proj.distance < tube.law.a {
                             continue;
                         }
-                        let x = basis.seed::<N>(&xo, 0, 0);
-                        if let Some(cl) = tube.law.load(&x, &v, &w, &xo, &proj, weight, lagged) {
-                            let loads = [cl.force, cl.moment];
-                            if with_k {
+                        if with_k {
+                            let x = basis.seed::<N>(&xo, 0, 0);
+                            let (v, w) = (lift_vec::<N>(vo), lift_vec::<N>(wo));
+                            if let Some(cl) = tube.law.load(&x, &v, &w, &xo, &proj, weight, lagged)
+                            {
+                                let loads = [cl.force, cl.moment];
                                 k.add_block(i - 1, i - 1, &basis.node_block(&loads, 0));
                             }
-                            if with_c {
-                                cm.add_block(i - 1, i - 1, &basis.node_block(&loads, 1));
+                        }
+                        if with_c {
+                            if let Some(jc) = tube
+                                .law
+                                .load_rate_jacobian(&xo, vo, wo, &proj, weight, lagged)
+                            {
+                                cm.add_block(i - 1, i - 1, &basis.project(&jc));
                             }
                         }
                     }
@@ -1497,38 +1566,26 @@ impl WireModel {
                                 add_pair(k, p, &basis.jacobian(&d));
                             }
                         }
-                        // Pass 2: rates seeded.
+                        // The rates: the point's closed-form rate Jacobian, mapped to the nodes.
                         if with_c {
-                            let rp = all.r[p].map(DualSVec64::<N>::from_re);
-                            let rq = all.r[q].map(DualSVec64::<N>::from_re);
-                            let xm = h.point(
-                                &lift_vec::<N>(&all.x[p]),
-                                &rp,
-                                &lift_vec::<N>(&all.x[q]),
-                                &rq,
-                            );
                             let (vm, wm) = h.rates(
-                                &rp,
-                                &rq,
-                                &basis.seed::<N>(&all.v[p], 0, 0),
-                                &basis.seed::<N>(&all.w[p], 3, 0),
-                                &basis.seed::<N>(&all.v[q], 0, 1),
-                                &basis.seed::<N>(&all.w[q], 3, 1),
+                                &all.r[p], &all.r[q], &all.v[p], &all.w[p], &all.v[q], &all.w[q],
                             );
-                            let load = site_load(
-                                &tube.law,
-                                &proj,
-                                lag.as_ref(),
-                                &xm,
-                                &vm,
-                                &wm,
-                                &xm0,
-                                weight,
-                                lagged,
-                            );
-                            if let Some((f, m)) = load {
-                                let d = h.distribute(&rp, &rq, &f, &m);
-                                add_pair(cm, p, &basis.jacobian(&d));
+                            let wall = proj.as_ref().and_then(|pr| {
+                                tube.law
+                                    .load_rate_jacobian(&xm0, &vm, &wm, pr, weight, lagged)
+                            });
+                            let friction = lag
+                                .as_ref()
+                                .map(|l| tube.law.lagged_friction_rate_jacobian(&vm, &wm, l));
+                            let site = match (wall, friction) {
+                                (Some(a), Some(b)) => Some(a + b),
+                                (a, b) => a.or(b),
+                            };
+                            if let Some(cs) = site {
+                                let g = h.rate_map(&all.r[p], &all.r[q]);
+                                let nodal = g.transpose() * cs * g;
+                                add_pair(cm, p, &basis.project_pair(&nodal));
                             }
                         }
                     }

@@ -22,8 +22,8 @@
 //! δP_c = t ds, δt = κ ds.
 
 use crate::geometry::Projection;
-use crate::math::c;
-use nalgebra::{RealField, Vector3};
+use crate::math::{c, skew};
+use nalgebra::{Matrix3, Matrix6, RealField, Vector3};
 
 /// The contact law's constants, already combined for one scene.
 #[derive(Debug, Clone, Copy)]
@@ -120,6 +120,39 @@ fn tanh_over_speed<T: RealField + Copy>(cv: f64, u: T) -> T {
         let v = u.sqrt();
         stable_tanh(v * c::<T>(cv)) / v
     }
+}
+
+/// [`tanh_over_speed`] g(u) and its derivative dg/du, in f64, branch by branch the derivative of
+/// what [`tanh_over_speed`] evaluates (the series below x² = 1e-6, else tanh(c√u)/√u).
+#[inline]
+fn tanh_over_speed_and_slope(cv: f64, u: f64) -> (f64, f64) {
+    let x2 = u * (cv * cv);
+    if x2 < 1e-6 {
+        let g = cv * (1.0 - x2 * (1.0 / 3.0 - x2 * (2.0 / 15.0 - x2 * (17.0 / 315.0))));
+        let dg_dx2 = -(1.0 / 3.0) + x2 * (2.0 * (2.0 / 15.0) - x2 * (3.0 * (17.0 / 315.0)));
+        (g, cv * dg_dx2 * (cv * cv))
+    } else {
+        let v = u.sqrt();
+        let th = stable_tanh(v * cv);
+        // d/du [tanh(c v)/v] with dv/du = 1/(2v).
+        let slope = (cv * (1.0 - th * th) * v - th) / (2.0 * v * v * v);
+        (th / v, slope)
+    }
+}
+
+/// The 6×6 derivative of a point's load (F, M) in its rates (v_o, ω_o), from ∂F/∂v in the contact
+/// point's velocity v = v_o + r_o ω_o × e: ∂v/∂v_o = I, ∂v/∂ω_o = −r_o·[e]×, and M = r_o e × F
+/// with e held (it does not depend on the rates).
+#[inline]
+fn rate_jacobian_from(df_dv: &Matrix3<f64>, e: &Vector3<f64>, r_o: f64) -> Matrix6<f64> {
+    let ex = skew(e) * r_o;
+    let df_dw = -(df_dv * ex);
+    let mut out = Matrix6::zeros();
+    out.fixed_view_mut::<3, 3>(0, 0).copy_from(df_dv);
+    out.fixed_view_mut::<3, 3>(0, 3).copy_from(&df_dw);
+    out.fixed_view_mut::<3, 3>(3, 0).copy_from(&(ex * df_dv));
+    out.fixed_view_mut::<3, 3>(3, 3).copy_from(&(ex * df_dw));
+    out
 }
 
 /// ln cosh(x) without cancellation: ln(1 + 2 sinh²(x/2)) for |x| < 20, and
@@ -296,6 +329,25 @@ impl ContactLaw {
         }
     }
 
+    /// The derivative of [`ContactLaw::lagged_friction`]'s (F, M) in the rates (v_o, ω_o), in
+    /// closed form: ∂F/∂v = μF̄_n·(g·I + 2g'·v_t·v_tᵀ)·P with P = I − ē·ēᵀ, g(‖v_t‖²) the factor
+    /// tanh(c_v‖v_t‖)/‖v_t‖ and g' its derivative (see [`rate_jacobian_from`] for the rates).
+    pub fn lagged_friction_rate_jacobian(
+        &self,
+        v_o: &Vector3<f64>,
+        omega_o: &Vector3<f64>,
+        lag: &LaggedNormal,
+    ) -> Matrix6<f64> {
+        let e1 = lag.e1;
+        let v = v_o + omega_o.cross(&e1) * self.r_o;
+        let v_t = v - e1 * v.dot(&e1);
+        let (g, dg) = tanh_over_speed_and_slope(self.c_v, v_t.norm_squared());
+        let p = Matrix3::identity() - e1 * e1.transpose();
+        let a =
+            (Matrix3::identity() * g + v_t * v_t.transpose() * (2.0 * dg)) * (lag.f_n * self.mu);
+        rate_jacobian_from(&(a * p), &e1, self.r_o)
+    }
+
     /// The friction dissipation potential ψ(v_t) = (μ|F̄_n|/c_v)·ln cosh(c_v‖v_t‖) \[W\] of a point
     /// with lagged normal force F̄_n: convex, smooth at v_t = 0, and
     /// −∂ψ/∂v_t = [`ContactLaw::lagged_friction`]'s force.
@@ -374,6 +426,64 @@ impl ContactLaw {
     }
 }
 
+impl ContactLaw {
+    /// ∂N/∂v_n of [`ContactLaw::normal_force`]: the wall damping's slope where the force is not
+    /// clamped to zero, else 0.
+    #[inline]
+    fn normal_force_slope_in_vn(&self, x_n: f64, v_n: f64) -> f64 {
+        if x_n < self.a || self.normal_force(x_n, v_n) > 0.0 {
+            return 0.0;
+        }
+        let xi = (x_n - self.a) / (self.b - self.a);
+        if x_n <= self.b {
+            -self.c_w * (3.0 - xi * 2.0) * xi * xi
+        } else {
+            -self.c_w
+        }
+    }
+
+    /// The derivative of [`ContactLaw::load`]'s (F, M) in the rates (v_o, ω_o) at the point's
+    /// value (`proj` its projection), in closed form; None where `load` is None. The rates enter
+    /// through v = v_o + r_o ω_o × e₁ only: the damping in F_n (∂F_n/∂v = ∂N/∂v_n·w·weight·e₁ᵀ)
+    /// and, unless `lagged`, the friction μF_n·g(‖v_t‖²)·v_t with v_t = (t·tᵀ + e₃·e₃ᵀ)·v; the
+    /// mouth's gradient terms do not depend on them.
+    pub fn load_rate_jacobian(
+        &self,
+        p_o: &Vector3<f64>,
+        v_o: &Vector3<f64>,
+        omega_o: &Vector3<f64>,
+        proj: &Projection,
+        weight: f64,
+        lagged: bool,
+    ) -> Option<Matrix6<f64>> {
+        if proj.distance < self.a {
+            return None;
+        }
+        let t = proj.tangent;
+        let d = p_o - proj.point;
+        let x_n = d.norm();
+        let (mouth, _, _) = self.mouth_weight(proj.s, x_n);
+        let e1 = d / x_n;
+        let v = v_o + omega_o.cross(&e1) * self.r_o;
+        let v_n = v.dot(&e1);
+        let scale = mouth * weight;
+        let f_n = self.normal_force(x_n, v_n) * scale;
+        // ∂F_n/∂v = s_n·e₁ᵀ.
+        let s_n = self.normal_force_slope_in_vn(x_n, v_n) * scale;
+        let mut df_dv = e1 * e1.transpose() * s_n;
+        if self.mu > 0.0 && !lagged {
+            let e3 = e1.cross(&t);
+            let p_t = t * t.transpose() + e3 * e3.transpose();
+            let v_t = p_t * v;
+            let (g, dg) = tanh_over_speed_and_slope(self.c_v, v_t.norm_squared());
+            let a =
+                (Matrix3::identity() * g + v_t * v_t.transpose() * (2.0 * dg)) * (f_n * self.mu);
+            df_dv += v_t * e1.transpose() * (self.mu * g * s_n) + a * p_t;
+        }
+        Some(rate_jacobian_from(&df_dv, &e1, self.r_o))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -390,6 +500,100 @@ mod tests {
             mouth_length: 0.0,
             tube_length: 1.0,
         }
+    }
+
+    /// (v_o, ω_o) seeded as 6 dual directions.
+    fn seeded_rates(
+        v: &Vector3<f64>,
+        w: &Vector3<f64>,
+    ) -> (
+        Vector3<num_dual::DualSVec64<6>>,
+        Vector3<num_dual::DualSVec64<6>>,
+    ) {
+        let seed = |u: &Vector3<f64>, off: usize| {
+            Vector3::from_fn(|i, _| {
+                let mut eps = nalgebra::SVector::<f64, 6>::zeros();
+                eps[off + i] = 1.0;
+                num_dual::DualSVec64::<6>::new(u[i], num_dual::Derivative::some(eps))
+            })
+        };
+        (seed(v, 0), seed(w, 3))
+    }
+
+    fn dual_jacobian(
+        f: &Vector3<num_dual::DualSVec64<6>>,
+        m: &Vector3<num_dual::DualSVec64<6>>,
+    ) -> Matrix6<f64> {
+        Matrix6::from_fn(|r, c| {
+            let z = if r < 3 { &f[r] } else { &m[r - 3] };
+            z.eps.0.map_or(0.0, |e| e[c])
+        })
+    }
+
+    /// The closed-form rate Jacobians of the wall load and of the lagged friction equal the
+    /// dual-number derivatives of the loads themselves (to 1e-12 of their size), in the
+    /// transition and beyond it, sliding and near v_t = 0 (the series branch of g), with and
+    /// without a mouth, lagged and not.
+    #[test]
+    fn closed_form_rate_jacobians_equal_the_dual_derivatives() {
+        let mut worst: f64 = 0.0;
+        for mouth_length in [0.0, 5e-3] {
+            let l = ContactLaw {
+                mouth_length,
+                ..law()
+            };
+            let t = Vector3::new(1.0, 0.2, -0.1).normalize();
+            let n = t.cross(&Vector3::z()).normalize();
+            let pc = Vector3::new(0.3, 0.01, 0.0);
+            for (x_n, v, w) in [
+                (
+                    2.0e-3,
+                    Vector3::new(0.02, -0.01, 0.03),
+                    Vector3::new(3.0, -1.0, 2.0),
+                ),
+                (
+                    2.4e-3,
+                    Vector3::new(-0.05, 0.02, 0.01),
+                    Vector3::new(-1.0, 4.0, 0.5),
+                ),
+                (
+                    1.9e-3,
+                    Vector3::new(1e-8, -2e-8, 3e-9),
+                    Vector3::new(1e-5, 0.0, -2e-5),
+                ),
+            ] {
+                let p_o = pc + n * x_n;
+                let proj = Projection {
+                    s: if mouth_length > 0.0 { 3e-3 } else { 0.3 },
+                    point: pc,
+                    tangent: t,
+                    curvature: Vector3::zeros(),
+                    distance: x_n,
+                    hint: crate::geometry::ProjectionHint {
+                        segment: 0,
+                        param: 0.3,
+                    },
+                };
+                let (vd, wd) = seeded_rates(&v, &w);
+                let pd = p_o.map(num_dual::DualSVec64::<6>::from_re);
+                for lagged in [false, true] {
+                    let cl = l.load(&pd, &vd, &wd, &p_o, &proj, 0.7, lagged).unwrap();
+                    let exact = dual_jacobian(&cl.force, &cl.moment);
+                    let closed = l
+                        .load_rate_jacobian(&p_o, &v, &w, &proj, 0.7, lagged)
+                        .unwrap();
+                    worst = worst.max((closed - exact).amax() / exact.amax());
+                    assert!(exact.amax() > 0.0);
+                }
+                let lag = LaggedNormal { f_n: -0.37, e1: n };
+                let fr = l.lagged_friction(&vd, &wd, &lag);
+                let exact = dual_jacobian(&fr.force, &fr.moment);
+                let closed = l.lagged_friction_rate_jacobian(&v, &w, &lag);
+                worst = worst.max((closed - exact).amax() / exact.amax());
+            }
+        }
+        println!("closed-form rate Jacobians against duals: worst relative difference {worst:.1e}");
+        assert!(worst < 1e-12, "{worst:e}");
     }
 
     /// Regression (stress seed 213: a frictionless, undamped wire in contact at a tube end gained
