@@ -638,7 +638,8 @@ impl Hermite {
     /// The linear map G (6×12) of [`Hermite::rates`] from the nodal rates (v_p, ω_p, v_q, ω_q) to
     /// (v, ω) at ξ: v = H₁v_p − l₀H₂[e_x^p]×ω_p + H₃v_q − l₀H₄[e_x^q]×ω_q, ω = (1 − ξ)ω_p + ξω_q.
     /// [`Hermite::distribute`] is its transpose, so a point's rate Jacobian C maps to the nodes
-    /// as Gᵀ·C·G.
+    /// as Gᵀ·C·G ([`Hermite::map_rate_jacobian`], which the tests check against this map).
+    #[cfg(test)]
     fn rate_map(&self, rp: &Matrix3<f64>, rq: &Matrix3<f64>) -> SMatrix<f64, 6, 12> {
         let exp: Vector3<f64> = rp.column(0).into();
         let exq: Vector3<f64> = rq.column(0).into();
@@ -659,6 +660,50 @@ impl Hermite {
             .copy_from(&(id * (1.0 - self.xi)));
         g.fixed_view_mut::<3, 3>(3, 9).copy_from(&(id * self.xi));
         g
+    }
+
+    /// Gᵀ·C·G (G the rate map of [`Hermite::rates`]) for a point's 6×6 rate Jacobian C = [A, B; E, D] (F and M
+    /// in v and ω), block by block: with X_p = [e_x^p]×, X_q = [e_x^q]× and the column blocks
+    /// (T_j; U_j) of C·G — (H₁A; H₁E), (−l₀H₂·A·X_p + (1 − ξ)B; −l₀H₂·E·X_p + (1 − ξ)D),
+    /// (H₃A; H₃E), (−l₀H₄·A·X_q + ξB; −l₀H₄·E·X_q + ξD) — the row blocks of Gᵀ·(C·G) are
+    /// H₁T_j, l₀H₂·X_p·T_j + (1 − ξ)U_j, H₃T_j and l₀H₄·X_q·T_j + ξU_j (Xᵀ = −X).
+    fn map_rate_jacobian(
+        &self,
+        rp: &Matrix3<f64>,
+        rq: &Matrix3<f64>,
+        c: &Matrix6<f64>,
+    ) -> SMatrix<f64, 12, 12> {
+        let xp = skew(&rp.column(0).into_owned());
+        let xq = skew(&rq.column(0).into_owned());
+        let (g2, g4) = if self.xi == 0.5 {
+            (self.g2, -self.g2)
+        } else {
+            (self.g2, self.g4)
+        };
+        let (wp, wq) = (1.0 - self.xi, self.xi);
+        let a: Matrix3<f64> = c.fixed_view::<3, 3>(0, 0).into_owned();
+        let b: Matrix3<f64> = c.fixed_view::<3, 3>(0, 3).into_owned();
+        let e: Matrix3<f64> = c.fixed_view::<3, 3>(3, 0).into_owned();
+        let d: Matrix3<f64> = c.fixed_view::<3, 3>(3, 3).into_owned();
+        let cols = [
+            (a * self.h1, e * self.h1),
+            (a * xp * -g2 + b * wp, e * xp * -g2 + d * wp),
+            (a * self.h3, e * self.h3),
+            (a * xq * -g4 + b * wq, e * xq * -g4 + d * wq),
+        ];
+        let mut out = SMatrix::<f64, 12, 12>::zeros();
+        for (j, (t, u)) in cols.iter().enumerate() {
+            let rows = [
+                t * self.h1,
+                xp * t * g2 + u * wp,
+                t * self.h3,
+                xq * t * g4 + u * wq,
+            ];
+            for (i, blk) in rows.iter().enumerate() {
+                out.fixed_view_mut::<3, 3>(3 * i, 3 * j).copy_from(blk);
+            }
+        }
+        out
     }
 
     /// Virtual-work-consistent nodal loads (f_p, τ_p, f_q, τ_q) of a load (F, M) at ξ.
@@ -1583,8 +1628,7 @@ impl WireModel {
                                 (a, b) => a.or(b),
                             };
                             if let Some(cs) = site {
-                                let g = h.rate_map(&all.r[p], &all.r[q]);
-                                let nodal = g.transpose() * cs * g;
+                                let nodal = h.map_rate_jacobian(&all.r[p], &all.r[q], &cs);
                                 add_pair(cm, p, &basis.project_pair(&nodal));
                             }
                         }
@@ -1764,6 +1808,45 @@ impl MechanicalSystem for WireModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The Hermite rate map G reproduces [`Hermite::rates`], its transpose
+    /// [`Hermite::distribute`], and the block-wise Gᵀ·C·G the dense product (ξ = ½ and a Gauss
+    /// point).
+    #[test]
+    fn hermite_rate_map_is_the_rates_and_maps_rate_jacobians() {
+        let rp = exp_so3(&Vector3::new(0.1, -0.2, 0.3));
+        let rq = exp_so3(&Vector3::new(-0.2, 0.1, 0.25));
+        let (vp, wp) = (Vector3::new(0.1, 0.2, -0.3), Vector3::new(3.0, -1.0, 2.0));
+        let (vq, wq) = (Vector3::new(-0.2, 0.1, 0.4), Vector3::new(-1.0, 4.0, 0.5));
+        let c = Matrix6::from_fn(|r, k| ((3 * r + 5 * k) as f64 * 0.41).sin());
+        for xi in [0.5, 0.112_701_665_379_258_3] {
+            let h = Hermite::at(0.047, xi);
+            let g = h.rate_map(&rp, &rq);
+            let mut rates = SVector::<f64, 12>::zeros();
+            for (blk, u) in [vp, wp, vq, wq].iter().enumerate() {
+                rates.fixed_rows_mut::<3>(3 * blk).copy_from(u);
+            }
+            let (v, w) = h.rates(&rp, &rq, &vp, &wp, &vq, &wq);
+            let gv = g * rates;
+            assert!((gv.fixed_rows::<3>(0) - v).amax() < 1e-15 * v.amax());
+            assert!((gv.fixed_rows::<3>(3) - w).amax() < 1e-15 * w.amax());
+            let (f, m) = (
+                Vector3::new(0.3, -1.2, 0.7),
+                Vector3::new(1e-3, 2e-3, -5e-4),
+            );
+            let loads = h.distribute(&rp, &rq, &f, &m);
+            let mut fm = SVector::<f64, 6>::zeros();
+            fm.fixed_rows_mut::<3>(0).copy_from(&f);
+            fm.fixed_rows_mut::<3>(3).copy_from(&m);
+            let gt = g.transpose() * fm;
+            for (blk, l) in loads.iter().enumerate() {
+                assert!((gt.fixed_rows::<3>(3 * blk) - l).amax() < 1e-15 * f.amax());
+            }
+            let dense = g.transpose() * c * g;
+            let blocks = h.map_rate_jacobian(&rp, &rq, &c);
+            assert!((blocks - dense).amax() <= 1e-14 * dense.amax());
+        }
+    }
 
     /// On a plane spanned by coordinate axes (normal −Y: e2 = −Z, a sign to carry), the scatter
     /// of [`SeedBasis::selection`] gives the projected Jacobians B·(Bᵀ·J)·Bᵀ bit for bit.
