@@ -424,9 +424,7 @@ impl ContactLaw {
             slip: v_t,
         })
     }
-}
 
-impl ContactLaw {
     /// ∂N/∂v_n of [`ContactLaw::normal_force`]: the wall damping's slope where the force is not
     /// clamped to zero, else 0.
     #[inline]
