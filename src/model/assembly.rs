@@ -7,7 +7,7 @@
 //! [`contact`](super::contact), not a finite difference. C (the contact's damping and friction, the
 //! only loads that depend on the rates): each contact point's 6×6 rate Jacobian in closed form
 //! ([`ContactLaw::load_rate_jacobian`], [`ContactLaw::lagged_friction_rate_jacobian`]), mapped to
-//! the nodes as Gᵀ·C·G with G the Hermite rate map (`Hermite::rate_map`; the nodal loads are
+//! the nodes as Gᵀ·C·G with G the Hermite rate map (`Hermite::map_rate_jacobian`; the nodal loads are
 //! Gᵀ·(F, M)). Every contribution involves one node or the two nodes of one element, so K and C
 //! are block-tridiagonal with 6×6 blocks.
 
