@@ -331,7 +331,8 @@ impl ContactLaw {
 
     /// The derivative of [`ContactLaw::lagged_friction`]'s (F, M) in the rates (v_o, ω_o), in
     /// closed form: ∂F/∂v = μF̄_n·(g·I + 2g'·v_t·v_tᵀ)·P with P = I − ē·ēᵀ, g(‖v_t‖²) the factor
-    /// tanh(c_v‖v_t‖)/‖v_t‖ and g' its derivative (see [`rate_jacobian_from`] for the rates).
+    /// tanh(c_v‖v_t‖)/‖v_t‖ and g' its derivative; the rates enter through v = v_o + r_o ω_o × ē,
+    /// as in [`ContactLaw::load_rate_jacobian`].
     pub fn lagged_friction_rate_jacobian(
         &self,
         v_o: &Vector3<f64>,
