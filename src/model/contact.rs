@@ -172,24 +172,52 @@ impl ContactLaw {
     /// The normal force F_n of Eq. 4.16 (unweighted), never positive.
     #[inline]
     pub fn normal_force<T: RealField + Copy>(&self, x_n: T, v_n: T) -> T {
+        if x_n < c(self.a) {
+            return T::zero();
+        }
+        let (elastic, damping) = self.normal_force_parts(x_n);
+        let f = elastic - damping * v_n;
+        if f > T::zero() {
+            T::zero()
+        } else {
+            f
+        }
+    }
+
+    /// Eq. 4.16 in contact (x_n ≥ a) before the clamp, as elastic part − c·v_n: (elastic part,
+    /// damping coefficient c ≥ 0): −(k/2)(b − a)ξ² and c_w(3 − 2ξ)ξ² in the transition,
+    /// −k(b − a)(ξ − ½) and c_w beyond it.
+    #[inline]
+    fn normal_force_parts<T: RealField + Copy>(&self, x_n: T) -> (T, T) {
         let a: T = c(self.a);
         let b: T = c(self.b);
         let ba = b - a;
         let xi = (x_n - a) / ba;
         let k: T = c(self.k);
         let cw: T = c(self.c_w);
-        let f = if x_n < a {
-            T::zero()
-        } else if x_n <= b {
-            -(k * c::<T>(0.5)) * ba * xi * xi
-                - cw * (c::<T>(3.0) - xi * c::<T>(2.0)) * xi * xi * v_n
+        if x_n <= b {
+            (
+                -(k * c::<T>(0.5)) * ba * xi * xi,
+                cw * (c::<T>(3.0) - xi * c::<T>(2.0)) * xi * xi,
+            )
         } else {
-            -k * ba * (xi - c::<T>(0.5)) - cw * v_n
-        };
-        if f > T::zero() {
-            T::zero()
+            (-k * ba * (xi - c::<T>(0.5)), cw)
+        }
+    }
+
+    /// [`ContactLaw::normal_force`] and its slope ∂N/∂v_n (the wall damping's; 0 out of contact
+    /// and where the force is clamped to zero), in f64.
+    #[inline]
+    fn normal_force_and_slope(&self, x_n: f64, v_n: f64) -> (f64, f64) {
+        if x_n < self.a {
+            return (0.0, 0.0);
+        }
+        let (elastic, damping) = self.normal_force_parts(x_n);
+        let f = elastic - damping * v_n;
+        if f > 0.0 {
+            (0.0, 0.0)
         } else {
-            f
+            (f, -damping)
         }
     }
 
@@ -342,11 +370,18 @@ impl ContactLaw {
         let e1 = lag.e1;
         let v = v_o + omega_o.cross(&e1) * self.r_o;
         let v_t = v - e1 * v.dot(&e1);
-        let (g, dg) = tanh_over_speed_and_slope(self.c_v, v_t.norm_squared());
+        let (_, a) = self.friction_slope(lag.f_n, &v_t);
         let p = Matrix3::identity() - e1 * e1.transpose();
-        let a =
-            (Matrix3::identity() * g + v_t * v_t.transpose() * (2.0 * dg)) * (lag.f_n * self.mu);
         rate_jacobian_from(&(a * p), &e1, self.r_o)
+    }
+
+    /// The friction μF_n·g(‖v_t‖²)·v_t's derivative in v_t at a held F_n: (g, μF_n·(g·I +
+    /// 2g'·v_t·v_tᵀ)), g = tanh(c_v‖v_t‖)/‖v_t‖.
+    #[inline]
+    fn friction_slope(&self, f_n: f64, v_t: &Vector3<f64>) -> (f64, Matrix3<f64>) {
+        let (g, dg) = tanh_over_speed_and_slope(self.c_v, v_t.norm_squared());
+        let a = (Matrix3::identity() * g + v_t * v_t.transpose() * (2.0 * dg)) * (f_n * self.mu);
+        (g, a)
     }
 
     /// The friction dissipation potential ψ(v_t) = (μ|F̄_n|/c_v)·ln cosh(c_v‖v_t‖) \[W\] of a point
@@ -426,21 +461,6 @@ impl ContactLaw {
         })
     }
 
-    /// ∂N/∂v_n of [`ContactLaw::normal_force`]: the wall damping's slope where the force is not
-    /// clamped to zero, else 0.
-    #[inline]
-    fn normal_force_slope_in_vn(&self, x_n: f64, v_n: f64) -> f64 {
-        if x_n < self.a || self.normal_force(x_n, v_n) > 0.0 {
-            return 0.0;
-        }
-        let xi = (x_n - self.a) / (self.b - self.a);
-        if x_n <= self.b {
-            -self.c_w * (3.0 - xi * 2.0) * xi * xi
-        } else {
-            -self.c_w
-        }
-    }
-
     /// The derivative of [`ContactLaw::load`]'s (F, M) in the rates (v_o, ω_o) at the point's
     /// value (`proj` its projection), in closed form; None where `load` is None. The rates enter
     /// through v = v_o + r_o ω_o × e₁ only: the damping in F_n (∂F_n/∂v = ∂N/∂v_n·w·weight·e₁ᵀ)
@@ -466,17 +486,16 @@ impl ContactLaw {
         let v = v_o + omega_o.cross(&e1) * self.r_o;
         let v_n = v.dot(&e1);
         let scale = mouth * weight;
-        let f_n = self.normal_force(x_n, v_n) * scale;
+        let (force, slope) = self.normal_force_and_slope(x_n, v_n);
+        let f_n = force * scale;
         // ∂F_n/∂v = s_n·e₁ᵀ.
-        let s_n = self.normal_force_slope_in_vn(x_n, v_n) * scale;
+        let s_n = slope * scale;
         let mut df_dv = e1 * e1.transpose() * s_n;
         if self.mu > 0.0 && !lagged {
             let e3 = e1.cross(&t);
             let p_t = t * t.transpose() + e3 * e3.transpose();
             let v_t = p_t * v;
-            let (g, dg) = tanh_over_speed_and_slope(self.c_v, v_t.norm_squared());
-            let a =
-                (Matrix3::identity() * g + v_t * v_t.transpose() * (2.0 * dg)) * (f_n * self.mu);
+            let (g, a) = self.friction_slope(f_n, &v_t);
             df_dv += v_t * e1.transpose() * (self.mu * g * s_n) + a * p_t;
         }
         Some(rate_jacobian_from(&df_dv, &e1, self.r_o))
@@ -593,6 +612,36 @@ mod tests {
         }
         println!("closed-form rate Jacobians against duals: worst relative difference {worst:.1e}");
         assert!(worst < 1e-12, "{worst:e}");
+        // Leaving the wall fast (v_n = −1 m/s in the transition): the damping would pull, the
+        // force is clamped to zero, and so are its derivatives (the friction's with it).
+        let l = law();
+        let t = Vector3::x();
+        let n = Vector3::y();
+        let x_n = 2.0e-3;
+        let proj = Projection {
+            s: 0.3,
+            point: Vector3::zeros(),
+            tangent: t,
+            curvature: Vector3::zeros(),
+            distance: x_n,
+            hint: crate::geometry::ProjectionHint {
+                segment: 0,
+                param: 0.3,
+            },
+        };
+        let p_o = n * x_n;
+        let (v, w) = (n * -1.0 + t * 0.01, Vector3::new(0.0, 0.0, 2.0));
+        assert_eq!(l.normal_force(x_n, -1.0), 0.0);
+        let (vd, wd) = seeded_rates(&v, &w);
+        let pd = p_o.map(num_dual::DualSVec64::<6>::from_re);
+        for lagged in [false, true] {
+            let cl = l.load(&pd, &vd, &wd, &p_o, &proj, 0.7, lagged).unwrap();
+            assert_eq!(dual_jacobian(&cl.force, &cl.moment).amax(), 0.0);
+            let closed = l
+                .load_rate_jacobian(&p_o, &v, &w, &proj, 0.7, lagged)
+                .unwrap();
+            assert_eq!(closed.amax(), 0.0, "lagged {lagged}: {closed}");
+        }
     }
 
     /// Regression (stress seed 213: a frictionless, undamped wire in contact at a tube end gained
