@@ -24,7 +24,7 @@ use super::{
     ErrorScales, IntegrationError, IntegratorState, IntegratorStats, MechanicalSystem, NodeStates,
     QuadratureRates, SystemError,
 };
-use crate::linalg::{BlockTridiagonal, BlockTridiagonalLu};
+use crate::linalg::{unit_column_selection, BlockTridiagonal, BlockTridiagonalLu};
 use crate::math::{dexp_inv_apply, exp_so3, orthonormalize, skew};
 use crate::scene::{PlaneOfMotion, SolverParams, StageSolver};
 use nalgebra::{Matrix3, SMatrix, Vector3};
@@ -693,17 +693,7 @@ impl TrBdf2 {
                 .copy_from(&p.in_plane_basis());
             q[(6, 3)] = 1.0;
             self.reduction = q;
-            let mut sel = [(0, 0.0); 4];
-            let mut all_unit = true;
-            for (c, slot) in sel.iter_mut().enumerate() {
-                let nz: Vec<usize> = (0..7).filter(|&r| q[(r, c)] != 0.0).collect();
-                if nz.len() == 1 && q[(nz[0], c)].abs() == 1.0 {
-                    *slot = (nz[0], q[(nz[0], c)]);
-                } else {
-                    all_unit = false;
-                }
-            }
-            self.selection = all_unit.then_some(sel);
+            self.selection = unit_column_selection(&q);
         }
     }
 

@@ -29,6 +29,23 @@ mod lu;
 pub use block_tridiagonal::BlockTridiagonal;
 pub use lu::BlockTridiagonalLu;
 
+/// (row, sign) of each column of `m` when every column is ±1 in exactly one row and zero
+/// elsewhere (a basis of coordinate axes, as a plane of motion spanned by two of them gives);
+/// None otherwise. With it a projection by `m` is a scatter of entries with signs.
+pub fn unit_column_selection<const R: usize, const C: usize>(
+    m: &nalgebra::SMatrix<f64, R, C>,
+) -> Option<[(usize, f64); C]> {
+    let mut sel = [(0, 0.0); C];
+    for (col, slot) in sel.iter_mut().enumerate() {
+        let mut nonzero = (0..R).filter(|&r| m[(r, col)] != 0.0);
+        match (nonzero.next(), nonzero.next()) {
+            (Some(r), None) if m[(r, col)].abs() == 1.0 => *slot = (r, m[(r, col)]),
+            _ => return None,
+        }
+    }
+    Some(sel)
+}
+
 /// Failure of a block-tridiagonal factorisation.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LinalgError {

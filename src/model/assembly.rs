@@ -17,7 +17,7 @@ use super::layout::lay_along;
 use super::{MotionSource, ProfileMotion, ProximalMotion};
 use crate::geometry::{Centerline, ProjectionHint};
 use crate::integrator::{MechanicalSystem, NodeStates, QuadratureRates, SystemError, TangentPart};
-use crate::linalg::BlockTridiagonal;
+use crate::linalg::{unit_column_selection, BlockTridiagonal};
 use crate::math::{c, exp_so3, skew};
 use crate::scene::{ContactPoints, MassLumping, PlaneOfMotion, ValidatedScene};
 use nalgebra::{Matrix3, Matrix6, RealField, SMatrix, SVector, Vector3};
@@ -343,19 +343,10 @@ impl SeedBasis<6> {
 impl SeedBasis<3> {
     fn planar(p: &PlaneOfMotion) -> Self {
         let b = p.in_plane_basis();
-        let mut sel = [(0, 0.0); 3];
-        let mut all_unit = true;
-        for (col, slot) in sel.iter_mut().enumerate() {
-            let mut nonzero = (0..6).filter(|&r| b[(r, col)] != 0.0);
-            match (nonzero.next(), nonzero.next()) {
-                (Some(r), None) if b[(r, col)].abs() == 1.0 => *slot = (r, b[(r, col)]),
-                _ => all_unit = false,
-            }
-        }
         SeedBasis {
             b,
             identity: false,
-            selection: all_unit.then_some(sel),
+            selection: unit_column_selection(&b),
         }
     }
 }
@@ -436,32 +427,37 @@ impl<const M: usize> SeedBasis<M> {
             }
         }
         let mut out = SMatrix::<f64, 12, 12>::zeros();
+        for (pr, pc) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+            let jb = j.fixed_view::<6, M>(6 * pr, M * pc).into_owned();
+            out.fixed_view_mut::<6, 6>(6 * pr, 6 * pc)
+                .copy_from(&self.expand(&jb));
+        }
+        out
+    }
+
+    /// One node's 6×6 tangent in the full coordinates from its derivatives in the M seeds
+    /// (6 outputs × M): copied for the 3-D model, else b·(bᵀ·J)·bᵀ (the in-plane rows and
+    /// columns), which on an axis-spanned plane is the scatter
+    /// out[(rᵢ, rⱼ)] = sᵢ·(sᵢ·J[(rᵢ, j)])·sⱼ = J[(rᵢ, j)]·sⱼ of [`SeedBasis::selection`].
+    fn expand(&self, j: &SMatrix<f64, 6, M>) -> Matrix6<f64> {
+        let mut out = Matrix6::zeros();
         if self.identity {
-            for r in 0..12 {
-                for c in 0..N {
+            for r in 0..6 {
+                for c in 0..M {
                     out[(r, c)] = j[(r, c)];
                 }
             }
             return out;
         }
         if let Some(sel) = &self.selection {
-            // out[(6p + rᵢ, 6q + rⱼ)] = sᵢ·(sᵢ·J[(6p + rᵢ, Mq + j)])·sⱼ with sᵢ² = 1.
-            for (pr, pc) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
-                for &(ri, _) in sel {
-                    for (jc, &(rj, sj)) in sel.iter().enumerate() {
-                        out[(6 * pr + ri, 6 * pc + rj)] = j[(6 * pr + ri, M * pc + jc)] * sj;
-                    }
+            for &(ri, _) in sel {
+                for (jc, &(rj, sj)) in sel.iter().enumerate() {
+                    out[(ri, rj)] = j[(ri, jc)] * sj;
                 }
             }
             return out;
         }
-        for (pr, pc) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
-            let jb = j.fixed_view::<6, M>(6 * pr, M * pc);
-            let red = self.b.transpose() * jb;
-            out.fixed_view_mut::<6, 6>(6 * pr, 6 * pc)
-                .copy_from(&(self.b * red * self.b.transpose()));
-        }
-        out
+        self.b * (self.b.transpose() * j) * self.b.transpose()
     }
 
     /// P·J·P for a one-node 6×6 tangent J in the full coordinates, P = b·bᵀ: the model's own
@@ -513,25 +509,7 @@ impl<const M: usize> SeedBasis<M> {
                 }
             }
         }
-        if self.identity {
-            let mut out = Matrix6::zeros();
-            for r in 0..6 {
-                for c in 0..M {
-                    out[(r, c)] = j[(r, c)];
-                }
-            }
-            return out;
-        }
-        if let Some(sel) = &self.selection {
-            let mut out = Matrix6::zeros();
-            for &(ri, _) in sel {
-                for (jc, &(rj, sj)) in sel.iter().enumerate() {
-                    out[(ri, rj)] = j[(ri, jc)] * sj;
-                }
-            }
-            return out;
-        }
-        self.b * (self.b.transpose() * j) * self.b.transpose()
+        self.expand(&j)
     }
 }
 
@@ -643,11 +621,7 @@ impl Hermite {
     fn rate_map(&self, rp: &Matrix3<f64>, rq: &Matrix3<f64>) -> SMatrix<f64, 6, 12> {
         let exp: Vector3<f64> = rp.column(0).into();
         let exq: Vector3<f64> = rq.column(0).into();
-        let (g2, g4) = if self.xi == 0.5 {
-            (self.g2, -self.g2)
-        } else {
-            (self.g2, self.g4)
-        };
+        let (g2, g4) = (self.g2, self.g4);
         let mut g = SMatrix::<f64, 6, 12>::zeros();
         let id = Matrix3::<f64>::identity();
         g.fixed_view_mut::<3, 3>(0, 0).copy_from(&(id * self.h1));
@@ -662,8 +636,8 @@ impl Hermite {
         g
     }
 
-    /// Gᵀ·C·G (G the rate map of [`Hermite::rates`]) for a point's 6×6 rate Jacobian C = [A, B; E, D] (F and M
-    /// in v and ω), block by block: with X_p = [e_x^p]×, X_q = [e_x^q]× and the column blocks
+    /// Gᵀ·C·G (G the rate map of [`Hermite::rates`]) for a point's 6×6 rate Jacobian
+    /// C = [A, B; E, D] (F and M in v and ω), block by block: with X_p = [e_x^p]×, X_q = [e_x^q]× and the column blocks
     /// (T_j; U_j) of C·G — (H₁A; H₁E), (−l₀H₂·A·X_p + (1 − ξ)B; −l₀H₂·E·X_p + (1 − ξ)D),
     /// (H₃A; H₃E), (−l₀H₄·A·X_q + ξB; −l₀H₄·E·X_q + ξD) — the row blocks of Gᵀ·(C·G) are
     /// H₁T_j, l₀H₂·X_p·T_j + (1 − ξ)U_j, H₃T_j and l₀H₄·X_q·T_j + ξU_j (Xᵀ = −X).
@@ -675,11 +649,7 @@ impl Hermite {
     ) -> SMatrix<f64, 12, 12> {
         let xp = skew(&rp.column(0).into_owned());
         let xq = skew(&rq.column(0).into_owned());
-        let (g2, g4) = if self.xi == 0.5 {
-            (self.g2, -self.g2)
-        } else {
-            (self.g2, self.g4)
-        };
+        let (g2, g4) = (self.g2, self.g4);
         let (wp, wq) = (1.0 - self.xi, self.xi);
         let a: Matrix3<f64> = c.fixed_view::<3, 3>(0, 0).into_owned();
         let b: Matrix3<f64> = c.fixed_view::<3, 3>(0, 3).into_owned();
