@@ -373,7 +373,7 @@ fn main() {
     let opts = or_usage(parse_options(), USAGE);
     let t0 = Instant::now();
     let mut tables = Vec::new();
-    for case in cases::cases() {
+    for case in cases::cases().into_iter().filter(|c| c.mesh_study) {
         if !opts.filters.is_empty() && !opts.filters.iter().any(|f| case.key.contains(f)) {
             continue;
         }

@@ -331,7 +331,7 @@ fn run_scene(case: &Case, opts: &Options, t0: &Instant) -> SceneResult {
                     ));
                 }
             }
-            "ch4_rotation" => {
+            "ch4_rotation" | "ch4_rotation_converged" => {
                 if let TargetMetric::LagAmplitude { period } = case.target {
                     if let Some(a) = metrics::lag_amplitude(&r.run.samples, period, r.run.t_reached)
                     {
@@ -668,6 +668,86 @@ fn speed_target(
     }
 }
 
+/// The chapter-4 rotation against the mesh-converged reference: on `ch4_rotation_converged`
+/// (36 elements, line contact), the fastest completed implicit sweep run whose lag amplitude is
+/// within `max_err` of the fine-mesh run's (144 elements, rtol 1e-9), i.e. the time and the
+/// discretisation error together.
+fn converged_rotation_target(r: &Report, factor: f64, max_err: f64) -> Target {
+    let what = "chapter-4 rotation against the mesh-converged reference";
+    let target = format!(
+        "≥ {factor}× real time at ≤ {} % error in the θ_out − θ_in amplitude against a mesh {REFINE}× finer",
+        max_err * 100.0
+    );
+    let Some(v) = find_scene(r, "ch4_rotation_converged").and_then(|s| variant(s, "shipped"))
+    else {
+        return Target::not_run(what, target);
+    };
+    let fine = v
+        .rows
+        .iter()
+        .find(|x| x.role == Role::FineMesh && x.run.completed());
+    let Some(fine) = fine else {
+        return Target {
+            what: what.into(),
+            target,
+            measured: "the fine-mesh run did not complete".into(),
+            met: None,
+        };
+    };
+    let metric = TargetMetric::LagAmplitude { period: 0.1 };
+    let runs: Vec<(&RunRow, f64)> = v
+        .rows
+        .iter()
+        .filter(|x| x.role == Role::Sweep && x.method == "implicit" && x.run.completed())
+        .filter_map(|x| {
+            let e = compare(&x.run.samples, &fine.run.samples, metric, None)?.target?;
+            Some((x, e))
+        })
+        .collect();
+    let disc = v
+        .discretisation
+        .and_then(|d| d.target)
+        .map_or(String::new(), |d| {
+            format!(
+                "; the reference (rtol 1e-9) itself is {} off the fine mesh",
+                fmt_e(Some(d))
+            )
+        });
+    let best = runs.iter().filter(|(_, e)| *e <= max_err).max_by(|a, b| {
+        a.0.run
+            .realtime_factor_cpu()
+            .total_cmp(&b.0.run.realtime_factor_cpu())
+    });
+    match best {
+        Some((row, e)) => {
+            let rtf = row.run.realtime_factor_cpu();
+            Target {
+                what: what.into(),
+                target,
+                measured: format!(
+                    "{}× real time in CPU time, {}× in wall time (36 elements, rtol {:.0e}: {} s CPU for {} s; error against the fine mesh {}){disc}",
+                    fmt_g(rtf),
+                    fmt_g(row.run.realtime_factor()),
+                    row.rtol,
+                    fmt_g(row.run.cpu),
+                    row.run.t_reached,
+                    fmt_e(Some(*e)),
+                ),
+                met: Some(rtf >= factor),
+            }
+        }
+        None => Target {
+            what: what.into(),
+            target,
+            measured: format!(
+                "no completed implicit run within {} % of the fine mesh{disc}",
+                max_err * 100.0
+            ),
+            met: Some(false),
+        },
+    }
+}
+
 /// Implicit against explicit at equal error on the rotation scene (`elastic` variant: the same
 /// equations for both). For every explicit run, the error measure is the relative RMS error of
 /// θ_out − θ_in over the window the explicit run completed; the implicit partner is the fastest
@@ -776,11 +856,12 @@ fn targets(r: &Report) -> Vec<Target> {
         speed_target(
             r,
             "ch4_rotation",
-            "chapter-4 rotation",
+            "chapter-4 rotation on the thesis' 12 elements",
             10.0,
             0.01,
             "error in the θ_out − θ_in amplitude",
         ),
+        converged_rotation_target(r, 10.0, 0.01),
         equal_error_target(r, 50.0),
         speed_target(
             r,

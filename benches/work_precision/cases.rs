@@ -63,6 +63,11 @@ pub struct Case {
     pub variants: Vec<Variant>,
     /// What the thesis reports about this simulation's cost and accuracy.
     pub thesis: &'static str,
+    /// Part of the mesh-convergence table (`benches/mesh_convergence.rs`). False for a scene that
+    /// is another case's mesh refined: the table already covers it, and its ×8 would be out of
+    /// reach. (Read by the mesh-convergence bench only.)
+    #[allow(dead_code)]
+    pub mesh_study: bool,
 }
 
 fn as_shipped(_: &mut Scene) {}
@@ -103,6 +108,9 @@ fn elastic_dynamic(s: &mut Scene) {
 fn elastic(s: &mut Scene) {
     s.wire.axially_rigid = false;
 }
+
+/// What the thesis says of its rotation runs.
+const ROTATION_THESIS: &str = "\"The simulations for rotational input were computationally very heavy and were taking hours and even days in some cases\" (§6.2.1); 10 Hz was chosen because \"the simulation is faster\" (§4.3.2). Lag θ_out − θ_in (Fig. 4.14): of the order of ±0.2° at μ = 0 and ±0.4° at μ = 1 (μ = 0.2 in between, not stated)";
 
 pub fn cases() -> Vec<Case> {
     vec![
@@ -157,6 +165,7 @@ pub fn cases() -> Vec<Case> {
                 },
             ],
             thesis: "SPACAR, explicit RK3 with variable step at a relative error bound of 1e-4 (§4.2.1: \"a larger value leads to instability\"); no run times reported. Backlash at x_in = 0: 0.6 mm with the spring (§4.3.1)",
+            mesh_study: true,
         },
         Case {
             key: "ch4_rotation",
@@ -198,7 +207,29 @@ pub fn cases() -> Vec<Case> {
                     reference: full_model,
                 },
             ],
-            thesis: "\"The simulations for rotational input were computationally very heavy and were taking hours and even days in some cases\" (§6.2.1); 10 Hz was chosen because \"the simulation is faster\" (§4.3.2). Lag θ_out − θ_in (Fig. 4.14): of the order of ±0.2° at μ = 0 and ±0.4° at μ = 1 (μ = 0.2 in between, not stated)",
+            thesis: ROTATION_THESIS,
+            mesh_study: true,
+        },
+        Case {
+            key: "ch4_rotation_converged",
+            file: "scenes/ch4_rotation_converged.json",
+            title: "Chapter 4 rotation on the converged mesh (`ch4_rotation` refined ×3, line contact)",
+            duration: 0.3,
+            quick_duration: 0.05,
+            sample_dt: 1e-3,
+            target: TargetMetric::LagAmplitude { period: 0.1 },
+            variants: vec![Variant {
+                key: "shipped",
+                note: "as shipped: axially rigid wire, 36 elements, line contact with 4 Gauss points per element; the target is judged against the fine mesh (144 elements)",
+                apply: as_shipped,
+                implicit_tols: IMPLICIT_TOLS,
+                explicit_tols: &[],
+                explicit_note: "explicit: not applicable (an axially rigid wire needs the implicit method)",
+                fine_mesh: true,
+                reference: full_model,
+            }],
+            thesis: ROTATION_THESIS,
+            mesh_study: false,
         },
         Case {
             key: "ch5_combined",
@@ -229,6 +260,7 @@ pub fn cases() -> Vec<Case> {
                 reference: full_model,
             }],
             thesis: "no run times or integrator settings reported for chapter 5",
+            mesh_study: true,
         },
         Case {
             key: "ch2_insertion",
@@ -252,6 +284,7 @@ pub fn cases() -> Vec<Case> {
                 reference: full_model,
             }],
             thesis: "SPACAR, Shampine–Gordon multistep at an error tolerance of 5e-7, initial step 1e-3 s (§2.2.1); 10 elements chosen from a 6–20 element convergence study (§2.3.1); no run times reported",
+            mesh_study: true,
         },
     ]
 }

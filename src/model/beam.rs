@@ -12,13 +12,21 @@
 //! (torsion), ε₃ = −l₀ e_l·e_z^p, ε₄ = l₀ e_l·e_z^q (bending about y), ε₅ = l₀ e_l·e_y^p,
 //! ε₆ = −l₀ e_l·e_y^q (bending about z).
 //!
-//! **One deliberate change:** for the bending modes we take l₀·asin(·) of those dot products, i.e.
-//! l₀ times the angle between the chord and the triad instead of l₀ times its sine. Both are equal
-//! to first order, so in the thesis' regime (l_e/R ≤ 0.15, chord angles ≤ 0.075 rad) they differ by
-//! less than 0.1 %; but with the sine the end moment of a constant-curvature element is
-//! EI·sin(2α)/l₀ instead of EI·2α/l₀, which makes an element subtending 22.5° (16 elements on a
-//! full circle) 2.7 % too soft. With the angle the element is exact for constant curvature. The strain energy is ½(ε − ε⁰)ᵀK(ε − ε⁰) with the cubic
-//! (Euler–Bernoulli) stiffness K = diag(EA/l₀, GJ/l₀³, EI_y/l₀³·[[4, −2], [−2, 4]], EI_z/l₀³·[[4, −2], [−2, 4]]);
+//! **One deliberate change:** the bending modes are l₀ times the angle between the chord and the
+//! triad instead of l₀ times its sine. At each end the pair of dot products (e_l·e_z, e_l·e_y) is
+//! a vector of length sin γ, γ the chord's angle to the end's triad; it is scaled by asin(sin γ)/sin γ,
+//! so that it keeps its direction and takes the length γ. Both are equal to first order, so in
+//! the thesis' regime (l_e/R ≤ 0.15, chord angles ≤ 0.075 rad) they differ by less than 0.1 %;
+//! but with the sine the end moment of a constant-curvature element is EI·sin(2α)/l₀ instead of
+//! EI·2α/l₀, which makes an element subtending 22.5° (16 elements on a full circle) 2.7 % too
+//! soft. With the angle the element is exact for constant curvature. The scale is taken on the
+//! pair, not on each dot product (asin of each alone): that would make the bending energy depend
+//! on the direction of the bend in the section, by a relative ≈ γ²·sin²(2β)/6 at the angle β,
+//! so that spinning a bent wire about its own axis meets a spurious torque of period 90°. On the
+//! chapter-4 rotation scene (12 elements in a 0.3 m bend) that torque was most of the error of the
+//! lag θ_out − θ_in against finer meshes (docs/benchmarks.md, "Mesh convergence").
+//!
+//! The strain energy is ½(ε − ε⁰)ᵀK(ε − ε⁰) with the cubic (Euler–Bernoulli) stiffness K = diag(EA/l₀, GJ/l₀³, EI_y/l₀³·[[4, −2], [−2, 4]], EI_z/l₀³·[[4, −2], [−2, 4]]);
 //! ε⁰ is the stress-free (pre-curved) state. With ε₃ = l₀φ_p and ε₄ = l₀φ_q this is the classical
 //! 2EI/l·(2φ_p² − 2φ_pφ_q + 2φ_q²) energy with φ the end rotations relative to the chord.
 //!
@@ -108,28 +116,45 @@ pub fn deformation<T: RealField + Copy>(
     let ezq: Vector3<T> = rq.column(2).into();
     let z = Vector3::<T>::zeros();
 
-    // Bending: l₀ times the angle between the chord and the triad (asin of the thesis' dot
-    // products); dε/d(·) = l₀/√(1 − s²)·ds/d(·).
-    let s3 = el.dot(&ezp);
-    let s4 = el.dot(&ezq);
-    let s5 = el.dot(&eyp);
-    let s6 = el.dot(&eyq);
-    let one = T::one();
-    let g = |s: T| l0t / (one - s * s).sqrt();
-    let (g3, g4, g5, g6) = (g(s3), g(s4), g(s5), g(s6));
+    // Bending: at each end the thesis' dot products (s_z, s_y) = (e_l·e_z, e_l·e_y) scaled by
+    // a(q) = asin(√q)/√q, q = s_z² + s_y², so that the pair is the chord's angle to the triad in
+    // the direction it points (see the module doc); dε = l₀·(a·ds + 2a'·s·(s·ds)).
+    let (sp, sq) = ((el.dot(&ezp), el.dot(&eyp)), (el.dot(&ezq), el.dot(&eyq)));
+    let (ap, ap_q) = chord_angle_scale(sp.0 * sp.0 + sp.1 * sp.1);
+    let (aq, aq_q) = chord_angle_scale(sq.0 * sq.0 + sq.1 * sq.1);
+    let two: T = c(2.0);
     let eps = SVector::<T, 6>::from([
         l - l0t,
         l0t * half * (ezp.dot(&eyq) - eyp.dot(&ezq)),
-        -l0t * s3.asin(),
-        l0t * s4.asin(),
-        l0t * s5.asin(),
-        -l0t * s6.asin(),
+        -l0t * ap * sp.0,
+        l0t * aq * sq.0,
+        l0t * ap * sp.1,
+        -l0t * aq * sq.1,
     ]);
 
-    let p_ezp = proj(&ezp) * g3;
-    let p_ezq = proj(&ezq) * g4;
-    let p_eyp = proj(&eyp) * g5;
-    let p_eyq = proj(&eyq) * g6;
+    // ds_z^p = P·e_z^p·(δx_q − δx_p) + (e_z^p × e_l)·δθ_p, and so on.
+    let ds = |e: &Vector3<T>, at_p: bool| -> [Vector3<T>; 4] {
+        let pe = proj(e);
+        let r = e.cross(&el);
+        if at_p {
+            [-pe, r, pe, z]
+        } else {
+            [-pe, z, pe, r]
+        }
+    };
+    let mix = |a: T, a_q: T, s: (T, T), d0: &[Vector3<T>; 4], d1: &[Vector3<T>; 4]| {
+        // the gradients of l₀·a(q)·s_z and l₀·a(q)·s_y
+        let w00 = (a + two * a_q * s.0 * s.0) * l0t;
+        let w01 = two * a_q * s.0 * s.1 * l0t;
+        let w11 = (a + two * a_q * s.1 * s.1) * l0t;
+        let row0: [Vector3<T>; 4] = std::array::from_fn(|j| d0[j] * w00 + d1[j] * w01);
+        let row1: [Vector3<T>; 4] = std::array::from_fn(|j| d0[j] * w01 + d1[j] * w11);
+        (row0, row1)
+    };
+    let (dzp, dyp) = (ds(&ezp, true), ds(&eyp, true));
+    let (dzq, dyq) = (ds(&ezq, false), ds(&eyq, false));
+    let (row3, row5) = mix(ap, ap_q, sp, &dzp, &dyp);
+    let (row4, row6) = mix(aq, aq_q, sq, &dzq, &dyq);
     let d = [
         [-el, z, el, z],
         [
@@ -138,12 +163,32 @@ pub fn deformation<T: RealField + Copy>(
             z,
             (eyq.cross(&ezp) - ezq.cross(&eyp)) * (l0t * half),
         ],
-        [p_ezp, ezp.cross(&el) * (-g3), -p_ezp, z],
-        [-p_ezq, z, p_ezq, ezq.cross(&el) * g4],
-        [-p_eyp, eyp.cross(&el) * g5, p_eyp, z],
-        [p_eyq, z, -p_eyq, eyq.cross(&el) * (-g6)],
+        row3.map(|v| -v),
+        row4,
+        row5,
+        row6.map(|v| -v),
     ];
     Deformation { eps, d }
+}
+
+/// a(q) = asin(√q)/√q and its derivative a'(q) = da/dq, for q = sin²γ of the chord's angle γ
+/// to an end's triad (so that a(q)·sin γ = γ); the Taylor series below q = 1e-4, where the closed
+/// form of a' loses digits (a' → 1/6).
+fn chord_angle_scale<T: RealField + Copy>(q: T) -> (T, T) {
+    if q < c(1e-4) {
+        let a = T::one()
+            + q * (c::<T>(1.0 / 6.0)
+                + q * (c::<T>(3.0 / 40.0) + q * (c::<T>(5.0 / 112.0) + q * c::<T>(35.0 / 1152.0))));
+        let a_q = c::<T>(1.0 / 6.0)
+            + q * (c::<T>(3.0 / 20.0) + q * (c::<T>(15.0 / 112.0) + q * c::<T>(35.0 / 288.0)));
+        (a, a_q)
+    } else {
+        let r = q.sqrt();
+        let angle = r.asin();
+        let a = angle / r;
+        let a_q = (r / (T::one() - q).sqrt() - angle) / (c::<T>(2.0) * q * r);
+        (a, a_q)
+    }
 }
 
 /// Generalised loads on the element's nodes [f_p, m_p, f_q, m_q] (N, N·m) and the stresses σ \[N\].
@@ -212,13 +257,68 @@ mod tests {
         }
     }
 
+    /// An element bent by the chord angle γ (equal at both ends) in the direction β of its
+    /// section: the bending modes of each end have the length l₀·γ whatever β, so spinning a bent
+    /// wire about its own axis costs no energy (with asin of each dot product alone the energy
+    /// is 0.6 % lower at γ = 0.2 rad, β = 45°, than at β = 0, and the spin meets a torque).
+    #[test]
+    fn bending_modes_are_isotropic_about_the_wire_axis() {
+        let l0 = 0.05;
+        for gamma in [1e-3, 0.03, 0.2, 0.6] {
+            for k in 0..12 {
+                let beta = k as f64 * std::f64::consts::PI / 12.0;
+                // bending axis b ⟂ e_x at angle β in the section; the chord is e_x, the triads
+                // are turned by ∓γ about b at p and q.
+                let b = Vector3::new(0.0, beta.cos(), beta.sin());
+                let rp = exp_so3(&(b * -gamma));
+                let rq = exp_so3(&(b * gamma));
+                let xp = Vector3::zeros();
+                let xq = Vector3::new(l0, 0.0, 0.0);
+                let eps = deformation(l0, &xp, &rp, &xq, &rq).eps;
+                let at_p = (eps[2] * eps[2] + eps[4] * eps[4]).sqrt();
+                let at_q = (eps[3] * eps[3] + eps[5] * eps[5]).sqrt();
+                assert_relative_eq!(at_p, l0 * gamma, max_relative = 1e-12);
+                assert_relative_eq!(at_q, l0 * gamma, max_relative = 1e-12);
+                assert!(eps[1].abs() < 1e-15 * l0, "torsion {}", eps[1]);
+            }
+        }
+    }
+
+    /// The scale a(q) = asin(√q)/√q and its slope on both sides of the series' switch at
+    /// q = 1e-4, against the closed form and a central difference.
+    #[test]
+    fn chord_angle_scale_is_smooth_across_its_series() {
+        let exact = |q: f64| q.sqrt().asin() / q.sqrt();
+        let (a, a_q) = chord_angle_scale(1e-12);
+        assert_relative_eq!(a, 1.0 + 1e-12 / 6.0, max_relative = 1e-15);
+        assert_relative_eq!(a_q, 1.0 / 6.0, max_relative = 1e-11);
+        for q in [1e-5, 0.99e-4, 1.01e-4, 1e-2, 0.3] {
+            let (a, a_q) = chord_angle_scale(q);
+            assert_relative_eq!(a, exact(q), max_relative = 1e-15);
+            // five-point central difference
+            let h = (0.05 * q).min(1e-3);
+            let fd = (8.0 * (exact(q + h) - exact(q - h))
+                - (exact(q + 2.0 * h) - exact(q - 2.0 * h)))
+                / (12.0 * h);
+            assert_relative_eq!(a_q, fd, max_relative = 1e-8);
+        }
+    }
+
     #[test]
     fn d_matches_finite_differences() {
-        let p = props();
+        // chord angles of 0.1–0.3 rad (the closed form of a(q)) …
         let rp = exp_so3(&Vector3::new(0.1, 0.2, -0.3));
         let rq = exp_so3(&Vector3::new(0.15, 0.1, -0.25));
+        d_matches_finite_differences_at(rp, rq, Vector3::new(0.049, 0.012, 0.003));
+        // … and below 0.01 rad (its series)
+        let rp = exp_so3(&Vector3::new(0.1, 0.003, -0.002));
+        let rq = exp_so3(&Vector3::new(0.12, -0.004, 0.001));
+        d_matches_finite_differences_at(rp, rq, Vector3::new(0.0499, 0.0101, 0.0001));
+    }
+
+    fn d_matches_finite_differences_at(rp: Matrix3<f64>, rq: Matrix3<f64>, xq: Vector3<f64>) {
+        let p = props();
         let xp = Vector3::new(0.0, 0.01, 0.0);
-        let xq = Vector3::new(0.049, 0.012, 0.003);
         let d = deformation(p.l0, &xp, &rp, &xq, &rq);
         let h = 1e-7;
         for j in 0..4 {
