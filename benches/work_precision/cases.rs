@@ -72,6 +72,21 @@ pub struct Case {
 
 fn as_shipped(_: &mut Scene) {}
 
+/// The scene as shipped, axially rigid (so implicit only), with the full tolerance sweep and the
+/// fine-mesh check.
+fn shipped_axially_rigid(note: &'static str) -> Variant {
+    Variant {
+        key: "shipped",
+        note,
+        apply: as_shipped,
+        implicit_tols: IMPLICIT_TOLS,
+        explicit_tols: &[],
+        explicit_note: "explicit: not applicable (an axially rigid wire needs the implicit method)",
+        fine_mesh: true,
+        reference: full_model,
+    }
+}
+
 /// As shipped, with the line-search stage solver (lagged friction, exact line search on the
 /// stage's incremental potential; docs/engine.md).
 fn line_search(s: &mut Scene) {
@@ -123,16 +138,7 @@ pub fn cases() -> Vec<Case> {
             sample_dt: 0.01,
             target: TargetMetric::FinRms,
             variants: vec![
-                Variant {
-                    key: "shipped",
-                    note: "as shipped: axially rigid wire (thesis §4.3); fidelity auto runs it quasi-statically on the planar model (1 Hz input against f₁ = 228 Hz); errors against the full dynamic 3-D model",
-                    apply: as_shipped,
-                    implicit_tols: IMPLICIT_TOLS,
-                    explicit_tols: &[],
-                    explicit_note: "explicit: not applicable (an axially rigid wire needs the implicit method)",
-                    fine_mesh: true,
-                    reference: full_model,
-                },
+                shipped_axially_rigid("as shipped: axially rigid wire (thesis §4.3); fidelity auto runs it quasi-statically on the planar model (1 Hz input against f₁ = 228 Hz); errors against the full dynamic 3-D model"),
                 Variant {
                     key: "shipped_atol",
                     note: "as shipped (quasi-static, planar) at atol 1e-5 m, 1e-3 m/s instead of the scene's 1e-7 m, 1e-5 m/s; errors against the full dynamic 3-D model",
@@ -176,16 +182,7 @@ pub fn cases() -> Vec<Case> {
             sample_dt: 1e-3,
             target: TargetMetric::LagAmplitude { period: 0.1 },
             variants: vec![
-                Variant {
-                    key: "shipped",
-                    note: "as shipped: axially rigid wire",
-                    apply: as_shipped,
-                    implicit_tols: IMPLICIT_TOLS,
-                    explicit_tols: &[],
-                    explicit_note: "explicit: not applicable (an axially rigid wire needs the implicit method)",
-                    fine_mesh: true,
-                    reference: full_model,
-                },
+                shipped_axially_rigid("as shipped: axially rigid wire"),
                 Variant {
                     key: "line_search",
                     note: "as shipped with solver.stage_solver = line_search; its reference uses it too",
@@ -218,16 +215,9 @@ pub fn cases() -> Vec<Case> {
             quick_duration: 0.05,
             sample_dt: 1e-3,
             target: TargetMetric::LagAmplitude { period: 0.1 },
-            variants: vec![Variant {
-                key: "shipped",
-                note: "as shipped: axially rigid wire, 36 elements, line contact with 4 Gauss points per element; the target is judged against the fine mesh (144 elements)",
-                apply: as_shipped,
-                implicit_tols: IMPLICIT_TOLS,
-                explicit_tols: &[],
-                explicit_note: "explicit: not applicable (an axially rigid wire needs the implicit method)",
-                fine_mesh: true,
-                reference: full_model,
-            }],
+            variants: vec![shipped_axially_rigid(
+                "as shipped: axially rigid wire, 36 elements, line contact with 4 Gauss points per element; the target is judged against the fine mesh (144 elements)",
+            )],
             thesis: ROTATION_THESIS,
             mesh_study: false,
         },
