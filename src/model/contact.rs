@@ -65,6 +65,20 @@ pub struct ContactLoad<T: RealField + Copy> {
     pub slip: Vector3<T>,
 }
 
+/// Where a point P_o meets the wall (thesis Fig. 4.4): the centerline's tangent t and curvature
+/// vector κ at its base point, the offset d = P_o − C, x_n = |d| \[m\], e₁ = d/x_n, and the mouth
+/// weight w with its slopes ∂w/∂s, ∂w/∂x_n.
+struct ContactFrame<T: RealField + Copy> {
+    t: Vector3<T>,
+    kappa: Vector3<T>,
+    d: Vector3<T>,
+    x_n: T,
+    e1: Vector3<T>,
+    mouth: T,
+    dw_ds: T,
+    dw_dxn: T,
+}
+
 /// The normal force and contact frame of a point, lagged from an earlier configuration (the start
 /// of an implicit stage, updated by the stage's outer iterations): with them held, the friction of
 /// Eq. 4.17 is a function of the contact point's velocity only, F_t = −∂ψ/∂v_t with the convex
@@ -391,6 +405,43 @@ impl ContactLaw {
         self.mu * lag.f_n.abs() / self.c_v * ln_cosh(self.c_v * slip.norm())
     }
 
+    /// The contact frame of a point P_o, given the f64 projection of its value `p_o_value` onto
+    /// the centerline; None in the no-contact region. The base point and the tangent follow P_o
+    /// to first order (exact for dual numbers; for f64, where P_o is its value, they are the
+    /// projection's).
+    fn frame<T: RealField + Copy>(
+        &self,
+        p_o: &Vector3<T>,
+        p_o_value: &Vector3<f64>,
+        proj: &Projection,
+    ) -> Option<ContactFrame<T>> {
+        if proj.distance < self.a {
+            return None;
+        }
+        let t0 = proj.tangent.map(c::<T>);
+        let kappa = proj.curvature.map(c::<T>);
+        let pc0 = proj.point.map(c::<T>);
+        let d0 = p_o_value - proj.point;
+        let denom = 1.0 - d0.dot(&proj.curvature);
+        let dp = p_o - p_o_value.map(c::<T>);
+        let ds = t0.dot(&dp) / c::<T>(denom);
+        let pc = pc0 + t0 * ds;
+        let t = t0 + kappa * ds;
+        let d = p_o - pc;
+        let x_n = d.norm();
+        let (mouth, dw_ds, dw_dxn) = self.mouth_weight(c::<T>(proj.s) + ds, x_n);
+        Some(ContactFrame {
+            t,
+            kappa,
+            d,
+            x_n,
+            e1: d / x_n,
+            mouth,
+            dw_ds,
+            dw_dxn,
+        })
+    }
+
     /// The load at a point P_o with velocity v_o and angular velocity ω_o, given the f64 projection
     /// of P_o's value onto the centerline. Returns None when the point is in the no-contact region.
     /// With `lagged`, the load leaves out the friction (the caller adds
@@ -406,24 +457,16 @@ impl ContactLaw {
         weight: f64,
         lagged: bool,
     ) -> Option<ContactLoad<T>> {
-        if proj.distance < self.a {
-            return None;
-        }
-        // First-order dependence of the base point and tangent on P_o (exact for dual numbers,
-        // zero for f64 since δP = 0 there).
-        let t0 = proj.tangent.map(c::<T>);
-        let kappa = proj.curvature.map(c::<T>);
-        let pc0 = proj.point.map(c::<T>);
-        let d0 = p_o_value - proj.point;
-        let denom = 1.0 - d0.dot(&proj.curvature);
-        let dp = p_o - p_o_value.map(c::<T>);
-        let ds = t0.dot(&dp) / c::<T>(denom);
-        let pc = pc0 + t0 * ds;
-        let t = t0 + kappa * ds;
-        let d = p_o - pc;
-        let x_n = d.norm();
-        let (mouth, dw_ds, dw_dxn) = self.mouth_weight(c::<T>(proj.s) + ds, x_n);
-        let e1 = d / x_n;
+        let ContactFrame {
+            t,
+            kappa,
+            d,
+            x_n,
+            e1,
+            mouth,
+            dw_ds,
+            dw_dxn,
+        } = self.frame(p_o, p_o_value, proj)?;
         let v = v_o + omega_o.cross(&e1) * c::<T>(self.r_o);
         let v_n = v.dot(&e1);
         let f_n = self.normal_force(x_n, v_n) * mouth * c::<T>(weight);
@@ -475,14 +518,9 @@ impl ContactLaw {
         weight: f64,
         lagged: bool,
     ) -> Option<Matrix6<f64>> {
-        if proj.distance < self.a {
-            return None;
-        }
-        let t = proj.tangent;
-        let d = p_o - proj.point;
-        let x_n = d.norm();
-        let (mouth, _, _) = self.mouth_weight(proj.s, x_n);
-        let e1 = d / x_n;
+        let ContactFrame {
+            t, x_n, e1, mouth, ..
+        } = self.frame(p_o, p_o, proj)?;
         let v = v_o + omega_o.cross(&e1) * self.r_o;
         let v_n = v.dot(&e1);
         let scale = mouth * weight;
