@@ -12,6 +12,7 @@
 //! are block-tridiagonal with 6×6 blocks.
 
 use super::beam::{element_loads, ElementProps};
+use super::beam_tangent::element_tangents;
 use super::contact::{ContactLaw, LaggedNormal};
 use super::layout::lay_along;
 use super::{MotionSource, ProfileMotion, ProximalMotion};
@@ -1423,14 +1424,15 @@ impl WireModel {
         let slow = part != Some(TangentPart::Fast);
         let fast = part != Some(TangentPart::Slow);
         if slow {
-            self.beam_tangents_in::<M, N>(k, cm, basis);
+            self.beam_tangents_in::<M>(k, cm, basis);
         }
         self.contact_tangents_in::<M, N>(k, cm, basis, slow, fast);
         Ok(())
     }
 
-    /// The beam elements' and the tip spring's tangents, added into `k` and `cm`.
-    fn beam_tangents_in<const M: usize, const N: usize>(
+    /// The beam elements' and the tip spring's tangents, added into `k` and `cm`: each element's
+    /// in closed form ([`element_tangents`]), projected onto the model's coordinates.
+    fn beam_tangents_in<const M: usize>(
         &self,
         k: &mut BlockTridiagonal<6>,
         cm: &mut BlockTridiagonal<6>,
@@ -1439,33 +1441,11 @@ impl WireModel {
         let all = &self.all;
         for (e, props) in self.elements.iter().enumerate() {
             let (p, q) = (e, e + 1);
-            let xp = basis.seed::<N>(&all.x[p], 0, 0);
-            let rp = basis.seed_rot::<N>(&all.r[p], 0);
-            let xq = basis.seed::<N>(&all.x[q], 0, 1);
-            let rq = basis.seed_rot::<N>(&all.r[q], 1);
-            let rates = [
-                lift_vec::<N>(&all.v[p]),
-                lift_vec::<N>(&all.w[p]),
-                lift_vec::<N>(&all.v[q]),
-                lift_vec::<N>(&all.w[q]),
-            ];
-            let (l, _) = element_loads(props, &xp, &rp, &xq, &rq, Some(&rates));
-            add_pair(k, p, &basis.jacobian(&l));
-            if props.damping > 0.0 {
-                let (xp, rp, xq, rq) = (
-                    lift_vec::<N>(&all.x[p]),
-                    all.r[p].map(DualSVec64::<N>::from_re),
-                    lift_vec::<N>(&all.x[q]),
-                    all.r[q].map(DualSVec64::<N>::from_re),
-                );
-                let rates = [
-                    basis.seed::<N>(&all.v[p], 0, 0),
-                    basis.seed::<N>(&all.w[p], 3, 0),
-                    basis.seed::<N>(&all.v[q], 0, 1),
-                    basis.seed::<N>(&all.w[q], 3, 1),
-                ];
-                let (l, _) = element_loads(props, &xp, &rp, &xq, &rq, Some(&rates));
-                add_pair(cm, p, &basis.jacobian(&l));
+            let rates = [all.v[p], all.w[p], all.v[q], all.w[q]];
+            let t = element_tangents(props, &all.x[p], &all.r[p], &all.x[q], &all.r[q], &rates);
+            add_pair(k, p, &basis.project_pair(&t.k));
+            if let Some(c) = &t.c {
+                add_pair(cm, p, &basis.project_pair(c));
             }
         }
         if let Some(sp) = &self.tip_spring {

@@ -174,7 +174,7 @@ pub fn deformation<T: RealField + Copy>(
 /// a(q) = asin(√q)/√q and its derivative a'(q) = da/dq, for q = sin²γ of the chord's angle γ
 /// to an end's triad (so that a(q)·sin γ = γ); the Taylor series below q = 1e-4, where the closed
 /// form of a' loses digits (a' → 1/6).
-fn chord_angle_scale<T: RealField + Copy>(q: T) -> (T, T) {
+pub(super) fn chord_angle_scale<T: RealField + Copy>(q: T) -> (T, T) {
     if q < c(1e-4) {
         let a = T::one()
             + q * (c::<T>(1.0 / 6.0)

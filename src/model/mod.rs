@@ -8,6 +8,7 @@
 
 pub mod assembly;
 pub mod beam;
+pub mod beam_tangent;
 pub mod contact;
 pub mod layout;
 pub mod natural_frequency;
