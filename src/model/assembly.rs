@@ -1,14 +1,16 @@
 //! The wire model's loads and tangents: internal beam forces, wall contact, tip spring, gravity.
 //!
 //! Loads are evaluated in f64 on the hot path. The tangents K = ∂(f, τ)/∂(δx, δθ) and
-//! C = ∂(f, τ)/∂(v, ω) are exact. K: every element, contact point and the tip spring is evaluated
-//! again on 12-component dual numbers (num-dual) seeded with the local nodal increments, which is
-//! the chain rule applied to the closed-form expressions of [`beam`](super::beam) and
-//! [`contact`](super::contact), not a finite difference. C (the contact's damping and friction, the
-//! only loads that depend on the rates): each contact point's 6×6 rate Jacobian in closed form
-//! ([`ContactLaw::load_rate_jacobian`], [`ContactLaw::lagged_friction_rate_jacobian`]), mapped to
-//! the nodes as Gᵀ·C·G with G the Hermite rate map (`Hermite::map_rate_jacobian`; the nodal loads are
-//! Gᵀ·(F, M)). Every contribution involves one node or the two nodes of one element, so K and C
+//! C = ∂(f, τ)/∂(v, ω) are exact, the chain rule on the closed-form expressions of
+//! [`beam`](super::beam) and [`contact`](super::contact), not a finite difference:
+//! - the beam elements' K and C in closed form ([`element_tangents`]);
+//! - each contact point's derivative in its position, ∂(F, M)/∂x (6×3), on 3-component dual
+//!   numbers (num-dual) through [`ContactLaw::load`], and its 6×6 rate Jacobian in closed form
+//!   ([`ContactLaw::load_rate_jacobian`], [`ContactLaw::lagged_friction_rate_jacobian`]); mapped to
+//!   the nodes through the Hermite interpolation of the point (`Hermite::map_position_jacobian`,
+//!   `Hermite::map_rate_jacobian`: Gᵀ·C·G with G the rate map, the nodal loads being Gᵀ·(F, M)).
+//!
+//! Every contribution involves one node or the two nodes of one element, so K and C
 //! are block-tridiagonal with 6×6 blocks.
 
 use super::beam::{element_loads, ElementProps};
@@ -316,14 +318,14 @@ impl std::fmt::Debug for WireModel {
     }
 }
 
-/// The directions the dual seeds of a tangent evaluation move one node in: column j of `b` is the
-/// 6-vector (δx, δθ) of seed j. The 3-D model seeds every coordinate (M = 6, `b` = I); the planar
-/// model seeds the two in-plane translations and the rotation about the normal (M = 3). A
-/// two-node evaluation has N = 2M seeds, node p's first.
+/// The coordinates of one node that the model's tangents live in: the 6-vectors (δx, δθ) of the
+/// columns of `b`. The 3-D model has all six (M = 6, `b` = I); the planar model the two in-plane
+/// translations and the rotation about the normal (M = 3), and its tangents are the full ones
+/// projected, P·J·P with P = b·bᵀ.
 #[derive(Debug, Clone, Copy)]
-struct SeedBasis<const M: usize> {
+struct TangentBasis<const M: usize> {
     b: SMatrix<f64, 6, M>,
-    /// `b` is the identity (the 3-D model): Jacobians are copied, not projected.
+    /// `b` is the identity (the 3-D model): tangents are copied, not projected.
     identity: bool,
     /// Every column of `b` is ±1 in one row and zero elsewhere (a plane of motion spanned by
     /// two coordinate axes): (row, sign) of each column, with which the projection
@@ -331,9 +333,9 @@ struct SeedBasis<const M: usize> {
     selection: Option<[(usize, f64); M]>,
 }
 
-impl SeedBasis<6> {
+impl TangentBasis<6> {
     fn full() -> Self {
-        SeedBasis {
+        TangentBasis {
             b: SMatrix::identity(),
             identity: true,
             selection: None,
@@ -341,10 +343,10 @@ impl SeedBasis<6> {
     }
 }
 
-impl SeedBasis<3> {
+impl TangentBasis<3> {
     fn planar(p: &PlaneOfMotion) -> Self {
         let b = p.in_plane_basis();
-        SeedBasis {
+        TangentBasis {
             b,
             identity: false,
             selection: unit_column_selection(&b),
@@ -352,115 +354,7 @@ impl SeedBasis<3> {
     }
 }
 
-impl<const M: usize> SeedBasis<M> {
-    /// `v` + Σⱼ b[row + a, j]·εⱼ₊ₒ in component a: `row` 0 for translations, 3 for rotations (or
-    /// rates); `node` 0 (seeds 0..M) or 1 (seeds M..2M).
-    #[inline]
-    fn seed<const N: usize>(
-        &self,
-        v: &Vector3<f64>,
-        row: usize,
-        node: usize,
-    ) -> Vector3<DualSVec64<N>> {
-        debug_assert_eq!(N, 2 * M);
-        Vector3::from_fn(|a, _| {
-            let mut eps = SVector::<f64, N>::zeros();
-            let mut any = false;
-            for j in 0..M {
-                let z = self.b[(row + a, j)];
-                if z != 0.0 {
-                    eps[node * M + j] = z;
-                    any = true;
-                }
-            }
-            let d = if any {
-                Derivative::some(eps)
-            } else {
-                Derivative::none()
-            };
-            DualSVec64::<N>::new(v[a], d)
-        })
-    }
-
-    /// (I + [δθ]×)·R with δθ seeded: exact to first order in δθ. Built entry by entry: the
-    /// derivative of column j in seed s is ω_s × R_j, ω_s the rotation part of the seed's
-    /// direction (rows 3..6 of `b`), instead of a product of dual matrices (most of whose
-    /// entries are zero).
-    #[inline]
-    fn seed_rot<const N: usize>(&self, r: &Matrix3<f64>, node: usize) -> Matrix3<DualSVec64<N>> {
-        debug_assert_eq!(N, 2 * M);
-        let mut eps = [[SVector::<f64, N>::zeros(); 3]; 3];
-        let mut any = false;
-        for s in 0..M {
-            let w = Vector3::new(self.b[(3, s)], self.b[(4, s)], self.b[(5, s)]);
-            if w == Vector3::zeros() {
-                continue;
-            }
-            any = true;
-            for (j, col) in r.column_iter().enumerate() {
-                let dcol = w.cross(&col.into_owned());
-                for (row, d) in eps.iter_mut().zip(dcol.iter()) {
-                    row[j][node * M + s] = *d;
-                }
-            }
-        }
-        Matrix3::from_fn(|i, j| {
-            let d = if any {
-                Derivative::some(eps[i][j])
-            } else {
-                Derivative::none()
-            };
-            DualSVec64::<N>::new(r[(i, j)], d)
-        })
-    }
-
-    /// The 12×12 tangent of 4 load vectors (f_p, τ_p, f_q, τ_q) in the full coordinates: the
-    /// seeds' derivatives J (12×N) as they are for the 3-D model, else B·(Bᵀ·J)·Bᵀ with
-    /// B = diag(b, b): the planar model's tangent, in-plane rows and columns only.
-    fn jacobian<const N: usize>(
-        &self,
-        loads: &[Vector3<DualSVec64<N>>; 4],
-    ) -> SMatrix<f64, 12, 12> {
-        let mut j = SMatrix::<f64, 12, N>::zeros();
-        for (blk, v) in loads.iter().enumerate() {
-            for a in 0..3 {
-                j.set_row(3 * blk + a, &grad(&v[a]).transpose());
-            }
-        }
-        let mut out = SMatrix::<f64, 12, 12>::zeros();
-        for (pr, pc) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
-            let jb = j.fixed_view::<6, M>(6 * pr, M * pc).into_owned();
-            out.fixed_view_mut::<6, 6>(6 * pr, 6 * pc)
-                .copy_from(&self.expand(&jb));
-        }
-        out
-    }
-
-    /// One node's 6×6 tangent in the full coordinates from its derivatives in the M seeds
-    /// (6 outputs × M): copied for the 3-D model, else b·(bᵀ·J)·bᵀ (the in-plane rows and
-    /// columns), which on an axis-spanned plane is the scatter
-    /// out[(rᵢ, rⱼ)] = sᵢ·(sᵢ·J[(rᵢ, j)])·sⱼ = J[(rᵢ, j)]·sⱼ of [`SeedBasis::selection`].
-    fn expand(&self, j: &SMatrix<f64, 6, M>) -> Matrix6<f64> {
-        let mut out = Matrix6::zeros();
-        if self.identity {
-            for r in 0..6 {
-                for c in 0..M {
-                    out[(r, c)] = j[(r, c)];
-                }
-            }
-            return out;
-        }
-        if let Some(sel) = &self.selection {
-            for &(ri, _) in sel {
-                for (jc, &(rj, sj)) in sel.iter().enumerate() {
-                    out[(ri, rj)] = j[(ri, jc)] * sj;
-                }
-            }
-            return out;
-        }
-        self.b * (self.b.transpose() * j) * self.b.transpose()
-    }
-
+impl<const M: usize> TangentBasis<M> {
     /// P·J·P for a one-node 6×6 tangent J in the full coordinates, P = b·bᵀ: the model's own
     /// rows and columns of J (J itself for the 3-D model).
     fn project(&self, j: &Matrix6<f64>) -> Matrix6<f64> {
@@ -481,7 +375,7 @@ impl<const M: usize> SeedBasis<M> {
         p * j * p
     }
 
-    /// [`SeedBasis::project`] block by block on a two-node 12×12 tangent.
+    /// [`TangentBasis::project`] block by block on a two-node 12×12 tangent.
     fn project_pair(&self, j: &SMatrix<f64, 12, 12>) -> SMatrix<f64, 12, 12> {
         if self.identity {
             return *j;
@@ -493,24 +387,6 @@ impl<const M: usize> SeedBasis<M> {
                 .copy_from(&self.project(&blk));
         }
         out
-    }
-
-    /// A one-node 6×6 tangent from the derivatives (6 outputs × the M seeds at `node`).
-    fn node_block<const N: usize>(
-        &self,
-        loads: &[Vector3<DualSVec64<N>>; 2],
-        node: usize,
-    ) -> Matrix6<f64> {
-        let mut j = SMatrix::<f64, 6, M>::zeros();
-        for (blk, v) in loads.iter().enumerate() {
-            for a in 0..3 {
-                let g = grad(&v[a]);
-                for c in 0..M {
-                    j[(3 * blk + a, c)] = g[node * M + c];
-                }
-            }
-        }
-        self.expand(&j)
     }
 }
 
@@ -677,6 +553,61 @@ impl Hermite {
         out
     }
 
+    /// The stiffness of a point load (F, M)(x, v, ω) at ξ on the nodes: the derivative of
+    /// [`Hermite::distribute`]'s nodal loads in (δx_p, δθ_p, δx_q, δθ_q), the nodal rates held.
+    /// With J_x = ∂(F, M)/∂x and J_v = ∂(F, M)/∂v (6×3 each), the point moves as
+    /// δx(ξ) = X·δu = H₁δx_p − l₀H₂[e_x^p]×δθ_p + H₃δx_q − l₀H₄[e_x^q]×δθ_q and its velocity as
+    /// δv(ξ) = V·δu = l₀H₂·W_p·δθ_p + l₀H₄·W_q·δθ_q, W = (ω·e_x)·I − e_x·ωᵀ (from
+    /// δ(ω × e_x) = ω × (δθ × e_x); ω(ξ) does not move). The stiffness is Gᵀ·(J_x·X + J_v·V)
+    /// plus the turn of the lever arms, l₀H₂·(e_x^p·Fᵀ − (F·e_x^p)·I) in (θ_p, θ_p) and
+    /// l₀H₄·(e_x^q·Fᵀ − (F·e_x^q)·I) in (θ_q, θ_q).
+    #[allow(clippy::too_many_arguments)]
+    fn map_position_jacobian(
+        &self,
+        rp: &Matrix3<f64>,
+        rq: &Matrix3<f64>,
+        wp: &Vector3<f64>,
+        wq: &Vector3<f64>,
+        jx: &SMatrix<f64, 6, 3>,
+        jv: &SMatrix<f64, 6, 3>,
+        force: &Vector3<f64>,
+    ) -> SMatrix<f64, 12, 12> {
+        let exp: Vector3<f64> = rp.column(0).into();
+        let exq: Vector3<f64> = rq.column(0).into();
+        let (sxp, sxq) = (skew(&exp), skew(&exq));
+        let (g2, g4) = (self.g2, self.g4);
+        let id = Matrix3::<f64>::identity();
+        let turn = |e: &Vector3<f64>, w: &Vector3<f64>| id * w.dot(e) - e * w.transpose();
+        // The columns of A = J_x·X + J_v·V, each 6×3.
+        let cols: [SMatrix<f64, 6, 3>; 4] = [
+            jx * self.h1,
+            jx * (sxp * -g2) + jv * (turn(&exp, wp) * g2),
+            jx * self.h3,
+            jx * (sxq * -g4) + jv * (turn(&exq, wq) * g4),
+        ];
+        let (wp_m, wq_m) = (1.0 - self.xi, self.xi);
+        let mut out = SMatrix::<f64, 12, 12>::zeros();
+        for (j, col) in cols.iter().enumerate() {
+            let t: Matrix3<f64> = col.fixed_view::<3, 3>(0, 0).into();
+            let u: Matrix3<f64> = col.fixed_view::<3, 3>(3, 0).into();
+            let rows = [
+                t * self.h1,
+                sxp * t * g2 + u * wp_m,
+                t * self.h3,
+                sxq * t * g4 + u * wq_m,
+            ];
+            for (i, blk) in rows.iter().enumerate() {
+                out.fixed_view_mut::<3, 3>(3 * i, 3 * j).copy_from(blk);
+            }
+        }
+        let lever = |e: &Vector3<f64>| e * force.transpose() - id * force.dot(e);
+        let mut pp = out.fixed_view_mut::<3, 3>(3, 3);
+        pp += lever(&exp) * g2;
+        let mut qq = out.fixed_view_mut::<3, 3>(9, 9);
+        qq += lever(&exq) * g4;
+        out
+    }
+
     /// Virtual-work-consistent nodal loads (f_p, τ_p, f_q, τ_q) of a load (F, M) at ξ.
     #[inline]
     fn distribute<T: RealField + Copy>(
@@ -793,33 +724,47 @@ fn site_kinematics(
     }
 }
 
-/// The contact load (F, M) at a point on dual numbers: the wall's load when `proj` says it is in
-/// reach (without friction when `lagged`), plus the lagged friction when `lag` is given; None when
-/// neither applies.
-#[allow(clippy::too_many_arguments)]
-fn site_load<const N: usize>(
+/// The wall's load at a point and its derivative in the point's position.
+struct WallStiffness {
+    /// F \[N\].
+    force: Vector3<f64>,
+    /// ∂(F, M)/∂x (6×3) \[N/m, N\].
+    jx: SMatrix<f64, 6, 3>,
+}
+
+/// [`ContactLaw::load`] at the point x (velocity v, angular velocity ω, projection `proj`) with
+/// its derivative in x, on 3-component dual numbers seeded with x; None where the point is in
+/// the no-contact region.
+fn wall_load_and_position_jacobian(
     law: &ContactLaw,
-    proj: &Option<crate::geometry::Projection>,
-    lag: Option<&LaggedNormal>,
-    x: &Vector3<DualSVec64<N>>,
-    v: &Vector3<DualSVec64<N>>,
-    w: &Vector3<DualSVec64<N>>,
-    x_value: &Vector3<f64>,
+    x: &Vector3<f64>,
+    v: &Vector3<f64>,
+    w: &Vector3<f64>,
+    proj: &crate::geometry::Projection,
     weight: f64,
     lagged: bool,
-) -> Option<(Vector3<DualSVec64<N>>, Vector3<DualSVec64<N>>)> {
-    let wall = proj
-        .as_ref()
-        .and_then(|pr| law.load(x, v, w, x_value, pr, weight, lagged))
-        .map(|cl| (cl.force, cl.moment));
-    let friction = lag.map(|l| {
-        let fr = law.lagged_friction(v, w, l);
-        (fr.force, fr.moment)
+) -> Option<WallStiffness> {
+    let xd = Vector3::from_fn(|a, _| {
+        DualSVec64::<3>::new(x[a], Derivative::some(SVector::<f64, 3>::ith(a, 1.0)))
     });
-    match (wall, friction) {
-        (Some(a), Some(b)) => Some((a.0 + b.0, a.1 + b.1)),
-        (a, b) => a.or(b),
+    let cl = law.load(
+        &xd,
+        &lift_vec::<3>(v),
+        &lift_vec::<3>(w),
+        x,
+        proj,
+        weight,
+        lagged,
+    )?;
+    let mut jx = SMatrix::<f64, 6, 3>::zeros();
+    for a in 0..3 {
+        jx.set_row(a, &grad(&cl.force[a]).transpose());
+        jx.set_row(3 + a, &grad(&cl.moment[a]).transpose());
     }
+    Some(WallStiffness {
+        force: cl.force.map(|d| d.re),
+        jx,
+    })
 }
 
 impl WireModel {
@@ -1406,14 +1351,14 @@ impl WireModel {
 }
 
 impl WireModel {
-    /// The tangents with dual numbers seeded along `basis` (see [`SeedBasis`]).
-    fn tangents_in<const M: usize, const N: usize>(
+    /// The tangents in the coordinates of `basis` (see [`TangentBasis`]).
+    fn tangents_in<const M: usize>(
         &mut self,
         t: f64,
         s: &NodeStates,
         k: &mut BlockTridiagonal<6>,
         cm: &mut BlockTridiagonal<6>,
-        basis: &SeedBasis<M>,
+        basis: &TangentBasis<M>,
         part: Option<TangentPart>,
     ) -> Result<(), SystemError> {
         self.fill_all(t, s);
@@ -1426,7 +1371,7 @@ impl WireModel {
         if slow {
             self.beam_tangents_in::<M>(k, cm, basis);
         }
-        self.contact_tangents_in::<M, N>(k, cm, basis, slow, fast);
+        self.contact_tangents_in::<M>(k, cm, basis, slow, fast);
         Ok(())
     }
 
@@ -1436,7 +1381,7 @@ impl WireModel {
         &self,
         k: &mut BlockTridiagonal<6>,
         cm: &mut BlockTridiagonal<6>,
-        basis: &SeedBasis<M>,
+        basis: &TangentBasis<M>,
     ) {
         let all = &self.all;
         for (e, props) in self.elements.iter().enumerate() {
@@ -1459,11 +1404,11 @@ impl WireModel {
 
     /// The wall contact's and the friction's tangents, added into `k` (with `with_k`: the
     /// derivatives in the positions and rotations) and `cm` (with `with_c`: in the rates).
-    fn contact_tangents_in<const M: usize, const N: usize>(
+    fn contact_tangents_in<const M: usize>(
         &self,
         k: &mut BlockTridiagonal<6>,
         cm: &mut BlockTridiagonal<6>,
-        basis: &SeedBasis<M>,
+        basis: &TangentBasis<M>,
         with_k: bool,
         with_c: bool,
     ) {
@@ -1500,12 +1445,12 @@ impl WireModel {
                             continue;
                         }
                         if with_k {
-                            let x = basis.seed::<N>(&xo, 0, 0);
-                            let (v, w) = (lift_vec::<N>(vo), lift_vec::<N>(wo));
-                            if let Some(cl) = tube.law.load(&x, &v, &w, &xo, &proj, weight, lagged)
-                            {
-                                let loads = [cl.force, cl.moment];
-                                k.add_block(i - 1, i - 1, &basis.node_block(&loads, 0));
+                            if let Some(wall) = wall_load_and_position_jacobian(
+                                &tube.law, &xo, vo, wo, &proj, weight, lagged,
+                            ) {
+                                let mut blk = Matrix6::zeros();
+                                blk.fixed_view_mut::<6, 3>(0, 0).copy_from(&wall.jx);
+                                k.add_block(i - 1, i - 1, &basis.project(&blk));
                             }
                         }
                         if with_c {
@@ -1530,55 +1475,51 @@ impl WireModel {
                         if proj.is_none() && lag.is_none() {
                             continue;
                         }
-                        // Pass 1: positions and rotations seeded, rates constant.
+                        let (rp, rq) = (&all.r[p], &all.r[q]);
+                        let (vm, wm) = h.rates(rp, rq, &all.v[p], &all.w[p], &all.v[q], &all.w[q]);
+                        // The point's rate Jacobian ∂(F, M)/∂(v, ω): the wall's and the lagged
+                        // friction's, in closed form.
+                        let wall_c = proj.as_ref().and_then(|pr| {
+                            tube.law
+                                .load_rate_jacobian(&xm0, &vm, &wm, pr, weight, lagged)
+                        });
+                        let friction_c = lag
+                            .as_ref()
+                            .map(|l| tube.law.lagged_friction_rate_jacobian(&vm, &wm, l));
+                        let site_c = match (wall_c, friction_c) {
+                            (Some(a), Some(b)) => Some(a + b),
+                            (a, b) => a.or(b),
+                        };
+                        // The stiffness: the point's load moves with x(ξ) and, through
+                        // v(ξ) = … + l₀H₂·ω_p × e_x^p + …, with the nodes' rotations.
                         if with_k {
-                            let xp = basis.seed::<N>(&all.x[p], 0, 0);
-                            let rp = basis.seed_rot::<N>(&all.r[p], 0);
-                            let xq = basis.seed::<N>(&all.x[q], 0, 1);
-                            let rq = basis.seed_rot::<N>(&all.r[q], 1);
-                            let (vm, wm) = h.rates(
-                                &rp,
-                                &rq,
-                                &lift_vec::<N>(&all.v[p]),
-                                &lift_vec::<N>(&all.w[p]),
-                                &lift_vec::<N>(&all.v[q]),
-                                &lift_vec::<N>(&all.w[q]),
-                            );
-                            let xm = h.point(&xp, &rp, &xq, &rq);
-                            let load = site_load(
-                                &tube.law,
-                                &proj,
-                                lag.as_ref(),
-                                &xm,
-                                &vm,
-                                &wm,
-                                &xm0,
-                                weight,
-                                lagged,
-                            );
-                            if let Some((f, m)) = load {
-                                let d = h.distribute(&rp, &rq, &f, &m);
-                                add_pair(k, p, &basis.jacobian(&d));
-                            }
-                        }
-                        // The rates: the point's closed-form rate Jacobian, mapped to the nodes.
-                        if with_c {
-                            let (vm, wm) = h.rates(
-                                &all.r[p], &all.r[q], &all.v[p], &all.w[p], &all.v[q], &all.w[q],
-                            );
                             let wall = proj.as_ref().and_then(|pr| {
-                                tube.law
-                                    .load_rate_jacobian(&xm0, &vm, &wm, pr, weight, lagged)
+                                wall_load_and_position_jacobian(
+                                    &tube.law, &xm0, &vm, &wm, pr, weight, lagged,
+                                )
                             });
                             let friction = lag
                                 .as_ref()
-                                .map(|l| tube.law.lagged_friction_rate_jacobian(&vm, &wm, l));
-                            let site = match (wall, friction) {
-                                (Some(a), Some(b)) => Some(a + b),
-                                (a, b) => a.or(b),
-                            };
-                            if let Some(cs) = site {
-                                let nodal = h.map_rate_jacobian(&all.r[p], &all.r[q], &cs);
+                                .map(|l| tube.law.lagged_friction(&vm, &wm, l).force);
+                            if wall.is_some() || friction.is_some() {
+                                let (force, jx) = wall.map_or(
+                                    (Vector3::zeros(), SMatrix::<f64, 6, 3>::zeros()),
+                                    |w| (w.force, w.jx),
+                                );
+                                let force = force + friction.unwrap_or_else(Vector3::zeros);
+                                let jv: SMatrix<f64, 6, 3> = site_c.map_or(SMatrix::zeros(), |c| {
+                                    c.fixed_view::<6, 3>(0, 0).into()
+                                });
+                                let ks = h.map_position_jacobian(
+                                    rp, rq, &all.w[p], &all.w[q], &jx, &jv, &force,
+                                );
+                                add_pair(k, p, &basis.project_pair(&ks));
+                            }
+                        }
+                        // The rates: the point's rate Jacobian, mapped to the nodes.
+                        if with_c {
+                            if let Some(cs) = site_c {
+                                let nodal = h.map_rate_jacobian(rp, rq, &cs);
                                 add_pair(cm, p, &basis.project_pair(&nodal));
                             }
                         }
@@ -1710,8 +1651,8 @@ impl MechanicalSystem for WireModel {
         cm: &mut BlockTridiagonal<6>,
     ) -> Result<(), SystemError> {
         match self.plane {
-            None => self.tangents_in::<6, 12>(t, s, k, cm, &SeedBasis::full(), None),
-            Some(p) => self.tangents_in::<3, 6>(t, s, k, cm, &SeedBasis::planar(&p), None),
+            None => self.tangents_in::<6>(t, s, k, cm, &TangentBasis::full(), None),
+            Some(p) => self.tangents_in::<3>(t, s, k, cm, &TangentBasis::planar(&p), None),
         }
     }
 
@@ -1725,8 +1666,8 @@ impl MechanicalSystem for WireModel {
     ) -> Result<bool, SystemError> {
         let part = Some(part);
         match self.plane {
-            None => self.tangents_in::<6, 12>(t, s, k, cm, &SeedBasis::full(), part)?,
-            Some(p) => self.tangents_in::<3, 6>(t, s, k, cm, &SeedBasis::planar(&p), part)?,
+            None => self.tangents_in::<6>(t, s, k, cm, &TangentBasis::full(), part)?,
+            Some(p) => self.tangents_in::<3>(t, s, k, cm, &TangentBasis::planar(&p), part)?,
         }
         Ok(true)
     }
@@ -1799,39 +1740,28 @@ mod tests {
     }
 
     /// On a plane spanned by coordinate axes (normal −Y: e2 = −Z, a sign to carry), the scatter
-    /// of [`SeedBasis::selection`] gives the projected Jacobians B·(Bᵀ·J)·Bᵀ bit for bit.
+    /// of [`TangentBasis::selection`] gives the projected tangents P·J·P bit for bit.
     #[test]
-    fn planar_jacobian_scatter_equals_the_projection() {
+    fn planar_projection_scatter_equals_the_product() {
         let normal = -Vector3::y();
         let plane = PlaneOfMotion {
             normal,
             e1: Vector3::x(),
             e2: normal.cross(&Vector3::x()),
         };
-        let fast = SeedBasis::planar(&plane);
+        let fast = TangentBasis::planar(&plane);
         assert!(fast.selection.is_some());
-        let generic = SeedBasis {
+        let generic = TangentBasis {
             selection: None,
             ..fast
         };
-        let loads: [Vector3<DualSVec64<6>>; 4] = std::array::from_fn(|blk| {
-            Vector3::from_fn(|a, _| {
-                let eps = SVector::<f64, 6>::from_fn(|j, _| {
-                    ((7 * blk + 3 * a + j) as f64 * 0.37).sin() * 10f64.powi(j as i32 - 2)
-                });
-                DualSVec64::new(0.0, Derivative::some(eps))
-            })
-        });
-        let (a, b) = (fast.jacobian(&loads), generic.jacobian(&loads));
+        let j = SMatrix::<f64, 12, 12>::from_fn(|r, c| ((13 * r + c) as f64 * 0.37).sin());
+        let (a, b) = (fast.project_pair(&j), generic.project_pair(&j));
         assert!(b.amax() > 0.0);
         assert_eq!(a, b);
-        let pair = [loads[0], loads[1]];
-        for node in 0..2 {
-            assert_eq!(
-                fast.node_block(&pair, node),
-                generic.node_block(&pair, node)
-            );
-        }
+        let p = generic.b * generic.b.transpose();
+        let blk: Matrix6<f64> = j.fixed_view::<6, 6>(0, 6).into();
+        assert_eq!(fast.project(&blk), p * blk * p);
     }
 
     /// The nodal loads of a point load are the transpose of the point's rate map (virtual work:

@@ -18,7 +18,7 @@
 //! - a dot product s = e·e_a with a director e_a of node n: ∇s = (−P·e_a, e_a × e at θ_n, P·e_a);
 //!   its H has ∂(P·v)/∂x_q = M_v = −((e·v)·P + e·(P·v)ᵀ + (P·v)·eᵀ)/l, ∂(P·e_a)/∂θ_n =
 //!   −P·\[e_a\]×, ∂(e_a × e)/∂x_q = \[e_a\]×·P and ∂(e_a × e)/∂θ_n = e_a·eᵀ − (e·e_a)·I;
-//! - a bending mode l₀·a(q)·s_c (q = s_z² + s_y² at one end, [`chord_angle_scale`]):
+//! - a bending mode l₀·a(q)·s_c (q = s_z² + s_y² at one end, the scale of the module `beam`):
 //!   H = l₀·(Σ_b W_cb·H_b + 2a'·(g_c·Gᵀ + G·g_cᵀ) + 4a''·s_c·G·Gᵀ + 2a'·s_c·Σ_b g_b·g_bᵀ), with
 //!   g_b = ∇s_b, G = Σ_b s_b·g_b and W_cb = a·δ_cb + 2a'·s_c·s_b;
 //! - the torsion (l₀/2)(e_z^p·e_y^q − e_y^p·e_z^q): its gradient a_θ at θ_p (−a_θ at θ_q) and
@@ -423,8 +423,8 @@ mod tests {
             (0.0099, 0.152_687_957_737_549_93),
             (0.0101, 0.152_743_014_769_393_54),
             (0.1, 0.180_937_639_963_733_66),
-            (0.3, 0.281_590_596_680_798_11),
-            (0.5, 0.503_735_078_872_584_59),
+            (0.3, 0.281_590_596_680_798_1),
+            (0.5, 0.503_735_078_872_584_6),
         ];
         for (q, a2) in exact {
             // the closed form cancels near the switch (3e-12 off at q = 1e-2)
