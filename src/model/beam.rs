@@ -96,6 +96,9 @@ pub struct Deformation<T: RealField + Copy> {
 }
 
 /// ε(x) and D(x) of Eq. 4.2 (bending modes as angles, see the module doc) for nodes p, q.
+/// Inlined into its callers: the loads' f64 evaluation, on the hot path, fuses it with σ and
+/// −Dᵀσ (out of line it cost the chapter-4 experiment 1.6 % more instructions, fmu-release).
+#[inline(always)]
 pub fn deformation<T: RealField + Copy>(
     l0: f64,
     xp: &Vector3<T>,

@@ -4,14 +4,15 @@
 //! loads f = −Dᵀσ of [`beam`](super::beam) (δθ the spatial virtual rotation, R ← (I + \[δθ\]×)·R,
 //! rates held) and, with Kelvin–Voigt damping, C = ∂f/∂(v_p, ω_p, v_q, ω_q). With H_k = ∂D_k/∂u
 //! the derivative of mode k's gradient (12×12, row: the component of D_k, column: the increment;
-//! not symmetric in the rotation blocks, as δθ is no coordinate) and ṙ the nodal rates:
+//! not symmetric in the rotation blocks, as δθ is no coordinate; u = (δx_p, δθ_p, δx_q, δθ_q)) and ṙ the nodal rates:
 //!
 //! K = −Dᵀ·K_s·(D + β·R) − Σ_k σ_k·H_k,   R_k = (H_kᵀ·ṙ)ᵀ,   C = −β·Dᵀ·K_s·D,
 //!
 //! σ = K_s·(ε − ε⁰ + β·D·ṙ) \[N\], K_s the element's stiffness \[N/m\]. These are the same numbers
 //! as the chain rule on dual numbers through [`element_loads`](super::beam::element_loads) (the
-//! test below compares both to 1e-9), about 10× cheaper: the dual evaluation carries 12
-//! derivatives through every operation of the load.
+//! test below compares both to 1e-9) and cheaper: the dual evaluation carries 12 derivatives
+//! through every operation of the load (docs/engine.md, "Time integration", has the counts). Σ_k w_k·H_k is assembled at once for any weights (`ElementGeometry`): with σ for K,
+//! and mode by mode only with damping, for R.
 //!
 //! **The pieces** (e = e_l the chord direction, l its length, P = (I − e·eᵀ)/l so that
 //! δe = P·(δx_q − δx_p), \[a\]× the cross-product matrix):
