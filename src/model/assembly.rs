@@ -1764,6 +1764,66 @@ mod tests {
         assert_eq!(fast.project(&blk), p * blk * p);
     }
 
+    /// The stiffness of a point load through the Hermite map ([`Hermite::map_position_jacobian`])
+    /// is the chain rule on dual numbers through [`Hermite::point`], [`Hermite::rates`] and
+    /// [`Hermite::distribute`], for a load that depends nonlinearly on the point's position and
+    /// velocity, at Gauss points and at ξ = ½.
+    #[test]
+    fn hermite_position_jacobian_is_the_chain_rule() {
+        use crate::model::beam_tangent::tests::{jacobian, seeded, seeded_rot};
+        fn load<T: RealField + Copy>(x: &Vector3<T>, v: &Vector3<T>) -> (Vector3<T>, Vector3<T>) {
+            let f = Vector3::new(
+                x.x.sin() * c::<T>(30.0) + v.z * x.y * c::<T>(100.0),
+                x.z * x.z * c::<T>(5e3) - v.x,
+                (x.x * c::<T>(20.0) + v.y).cos(),
+            );
+            let m = Vector3::new(
+                v.y * c::<T>(0.01),
+                x.x * v.z * c::<T>(2.0),
+                x.y * c::<T>(-0.4) + v.x * v.x * c::<T>(0.1),
+            );
+            (f, m)
+        }
+        let l0 = 0.047;
+        let rp = exp_so3(&Vector3::new(0.1, -0.2, 0.3));
+        let rq = exp_so3(&Vector3::new(-0.2, 0.1, 0.25));
+        let (xp, xq) = (
+            Vector3::new(0.01, 0.02, 0.0),
+            Vector3::new(0.056, 0.023, 0.004),
+        );
+        let (vp, wp) = (Vector3::new(0.1, 0.2, -0.3), Vector3::new(3.0, -1.0, 2.0));
+        let (vq, wq) = (Vector3::new(-0.2, 0.1, 0.4), Vector3::new(-1.0, 4.0, 0.5));
+        let lift = |v: &Vector3<f64>| v.map(DualSVec64::<12>::from_re);
+        for (xi, _) in gauss_legendre_unit(4).into_iter().chain([(0.5, 0.0)]) {
+            let h = Hermite::at(l0, xi);
+            // The chain rule on duals through the whole map.
+            let (xpd, rpd, xqd, rqd) = (
+                seeded(&xp, 0),
+                seeded_rot(&rp, 3),
+                seeded(&xq, 6),
+                seeded_rot(&rq, 9),
+            );
+            let xm = h.point(&xpd, &rpd, &xqd, &rqd);
+            let (vm, _) = h.rates(&rpd, &rqd, &lift(&vp), &lift(&wp), &lift(&vq), &lift(&wq));
+            let (f, m) = load(&xm, &vm);
+            let by_duals = jacobian(&h.distribute(&rpd, &rqd, &f, &m));
+            // The point's own derivatives, mapped.
+            let xm0 = h.point(&xp, &rp, &xq, &rq);
+            let (vm0, _) = h.rates(&rp, &rq, &vp, &wp, &vq, &wq);
+            let (f, m) = load(&seeded(&xm0, 0), &seeded(&vm0, 3));
+            let d = jacobian(&[f, m, Vector3::zeros(), Vector3::zeros()]);
+            let jx: SMatrix<f64, 6, 3> = d.fixed_view::<6, 3>(0, 0).into();
+            let jv: SMatrix<f64, 6, 3> = d.fixed_view::<6, 3>(0, 3).into();
+            let force = f.map(|z| z.re);
+            let mapped = h.map_position_jacobian(&rp, &rq, &wp, &wq, &jx, &jv, &force);
+            let scale = by_duals.amax();
+            assert!(scale > 0.0);
+            for (a, b) in mapped.iter().zip(by_duals.iter()) {
+                assert!((a - b).abs() <= 1e-12 * scale, "ξ = {xi}: {a} against {b}");
+            }
+        }
+    }
+
     /// The nodal loads of a point load are the transpose of the point's rate map (virtual work:
     /// F·v(ξ) + M·ω(ξ) = Σ f_i·v_i + τ_i·ω_i for any rates), and ξ = ½ is the thesis' midpoint.
     #[test]

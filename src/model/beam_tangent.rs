@@ -285,7 +285,7 @@ fn chord_angle_curvature(q: f64) -> f64 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::math::exp_so3;
     use crate::model::beam::element_loads;
@@ -305,7 +305,8 @@ mod tests {
         }
     }
 
-    fn seeded(v: &Vector3<f64>, first: usize) -> Vector3<DualSVec64<12>> {
+    /// v with the dual seeds first..first + 3 (identity).
+    pub(crate) fn seeded(v: &Vector3<f64>, first: usize) -> Vector3<DualSVec64<12>> {
         Vector3::from_fn(|a, _| {
             let mut d = SVector::<f64, 12>::zeros();
             d[first + a] = 1.0;
@@ -313,7 +314,8 @@ mod tests {
         })
     }
 
-    fn seeded_rot(r: &Matrix3<f64>, first: usize) -> Matrix3<DualSVec64<12>> {
+    /// (I + [δθ]×)·R with δθ the dual seeds first..first + 3.
+    pub(crate) fn seeded_rot(r: &Matrix3<f64>, first: usize) -> Matrix3<DualSVec64<12>> {
         Matrix3::from_fn(|i, j| {
             let mut d = SVector::<f64, 12>::zeros();
             for s in 0..3 {
@@ -324,7 +326,8 @@ mod tests {
         })
     }
 
-    fn jacobian(loads: &[Vector3<DualSVec64<12>>; 4]) -> Matrix12 {
+    /// The 12×12 derivative of four 3-vectors in the 12 seeds.
+    pub(crate) fn jacobian(loads: &[Vector3<DualSVec64<12>>; 4]) -> Matrix12 {
         Matrix12::from_fn(|i, j| loads[i / 3][i % 3].eps.0.map_or(0.0, |g| g[j]))
     }
 
