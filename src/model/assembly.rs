@@ -538,13 +538,26 @@ impl Hermite {
             (a * self.h3, e * self.h3),
             (a * xq * -g4 + b * wq, e * xq * -g4 + d * wq),
         ];
+        self.distribute_columns(&xp, &xq, &cols)
+    }
+
+    /// Gᵀ·A for A (6×12) given as its column blocks (T_j; U_j) (the F rows and the M rows): the
+    /// row blocks H₁T_j, l₀H₂·X_p·T_j + (1 − ξ)U_j, H₃T_j and l₀H₄·X_q·T_j + ξU_j, with
+    /// X_p = [e_x^p]×, X_q = [e_x^q]× ([`Hermite::distribute`] applied to each column).
+    fn distribute_columns(
+        &self,
+        xp: &Matrix3<f64>,
+        xq: &Matrix3<f64>,
+        cols: &[(Matrix3<f64>, Matrix3<f64>); 4],
+    ) -> SMatrix<f64, 12, 12> {
+        let (wp, wq) = (1.0 - self.xi, self.xi);
         let mut out = SMatrix::<f64, 12, 12>::zeros();
         for (j, (t, u)) in cols.iter().enumerate() {
             let rows = [
                 t * self.h1,
-                xp * t * g2 + u * wp,
+                xp * t * self.g2 + u * wp,
                 t * self.h3,
-                xq * t * g4 + u * wq,
+                xq * t * self.g4 + u * wq,
             ];
             for (i, blk) in rows.iter().enumerate() {
                 out.fixed_view_mut::<3, 3>(3 * i, 3 * j).copy_from(blk);
@@ -578,28 +591,20 @@ impl Hermite {
         let (g2, g4) = (self.g2, self.g4);
         let id = Matrix3::<f64>::identity();
         let turn = |e: &Vector3<f64>, w: &Vector3<f64>| id * w.dot(e) - e * w.transpose();
-        // The columns of A = J_x·X + J_v·V, each 6×3.
-        let cols: [SMatrix<f64, 6, 3>; 4] = [
-            jx * self.h1,
-            jx * (sxp * -g2) + jv * (turn(&exp, wp) * g2),
-            jx * self.h3,
-            jx * (sxq * -g4) + jv * (turn(&exq, wq) * g4),
+        // The column blocks of A = J_x·X + J_v·V, split into their F and M rows.
+        let split = |a: SMatrix<f64, 6, 3>| -> (Matrix3<f64>, Matrix3<f64>) {
+            (
+                a.fixed_view::<3, 3>(0, 0).into(),
+                a.fixed_view::<3, 3>(3, 0).into(),
+            )
+        };
+        let cols = [
+            split(jx * self.h1),
+            split(jx * (sxp * -g2) + jv * (turn(&exp, wp) * g2)),
+            split(jx * self.h3),
+            split(jx * (sxq * -g4) + jv * (turn(&exq, wq) * g4)),
         ];
-        let (wp_m, wq_m) = (1.0 - self.xi, self.xi);
-        let mut out = SMatrix::<f64, 12, 12>::zeros();
-        for (j, col) in cols.iter().enumerate() {
-            let t: Matrix3<f64> = col.fixed_view::<3, 3>(0, 0).into();
-            let u: Matrix3<f64> = col.fixed_view::<3, 3>(3, 0).into();
-            let rows = [
-                t * self.h1,
-                sxp * t * g2 + u * wp_m,
-                t * self.h3,
-                sxq * t * g4 + u * wq_m,
-            ];
-            for (i, blk) in rows.iter().enumerate() {
-                out.fixed_view_mut::<3, 3>(3 * i, 3 * j).copy_from(blk);
-            }
-        }
+        let mut out = self.distribute_columns(&sxp, &sxq, &cols);
         let lever = |e: &Vector3<f64>| e * force.transpose() - id * force.dot(e);
         let mut pp = out.fixed_view_mut::<3, 3>(3, 3);
         pp += lever(&exp) * g2;
