@@ -15,6 +15,11 @@ pub fn c<T: RealField>(x: f64) -> T {
     nalgebra::convert(x)
 }
 
+/// Rotation angle \[rad\] below which [`exp_so3`] and [`dexp_inv_apply`] take their factors from
+/// Taylor series (to round-off) instead of sin and cos: the increments of a step or a stage, which
+/// the chart updates evaluate several times per node and residual.
+pub const ROTATION_SERIES_BOUND: f64 = 0.3;
+
 /// The skew-symmetric matrix \[v\]× with \[v\]×·w = v × w.
 #[inline]
 pub fn skew<T: RealField + Copy>(v: &Vector3<T>) -> Matrix3<T> {
@@ -23,8 +28,10 @@ pub fn skew<T: RealField + Copy>(v: &Vector3<T>) -> Matrix3<T> {
 }
 
 /// exp(\[ψ\]×), the rotation by θ = |ψ| about ψ/|ψ|: Rodrigues' formula
-/// I + (sin θ/θ)·\[ψ\]× + ((1 − cos θ)/θ²)·\[ψ\]×², with the two factors from their series below
-/// θ = 1e-2 rad (the increments of a step; no trigonometric call) and in closed form above.
+/// I + (sin θ/θ)·\[ψ\]× + ((1 − cos θ)/θ²)·\[ψ\]×², with the two factors from their Taylor series
+/// below [`ROTATION_SERIES_BOUND`] (the increments of a step and a stage; three terms below
+/// θ = 1e-2 rad, six above, truncated below 1e-16 relative; no trigonometric call) and in closed
+/// form above.
 pub fn exp_so3(psi: &Vector3<f64>) -> Matrix3<f64> {
     let th2 = psi.norm_squared();
     let (a, b) = if th2 < 1e-4 {
@@ -32,6 +39,15 @@ pub fn exp_so3(psi: &Vector3<f64>) -> Matrix3<f64> {
         (
             1.0 - th2 / 6.0 * (1.0 - th2 / 20.0 * (1.0 - th2 / 42.0)),
             0.5 - th2 / 24.0 * (1.0 - th2 / 30.0 * (1.0 - th2 / 56.0)),
+        )
+    } else if th2 < ROTATION_SERIES_BOUND * ROTATION_SERIES_BOUND {
+        // Horner in t = θ²; the first terms left out are t⁶/13! and t⁶/14!.
+        let t = th2;
+        (
+            1.0 - t / 6.0
+                * (1.0 - t / 20.0 * (1.0 - t / 42.0 * (1.0 - t / 72.0 * (1.0 - t / 110.0)))),
+            0.5 - t / 24.0
+                * (1.0 - t / 30.0 * (1.0 - t / 56.0 * (1.0 - t / 90.0 * (1.0 - t / 132.0)))),
         )
     } else {
         let th = th2.sqrt();
@@ -76,14 +92,24 @@ pub fn dexp(psi: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 /// T(ψ)⁻¹·ω: the chart velocity ψ̇ for a spatial angular velocity ω.
-/// T⁻¹ = I − ½\[ψ\]× + (1/θ² − (1 + cos θ)/(2θ sin θ))·\[ψ\]×².
+/// T⁻¹ = I − ½\[ψ\]× + (1/θ² − (1 + cos θ)/(2θ sin θ))·\[ψ\]×², the factor from its Taylor series
+/// below [`ROTATION_SERIES_BOUND`].
 pub fn dexp_inv_apply(psi: &Vector3<f64>, omega: &Vector3<f64>) -> Vector3<f64> {
     let th2 = psi.norm_squared();
-    let th = th2.sqrt();
-    let g = if th < 1e-2 {
+    let g = if th2 < 1e-4 {
         1.0 / 12.0 + th2 / 720.0 + th2 * th2 / 30240.0
+    } else if th2 < ROTATION_SERIES_BOUND * ROTATION_SERIES_BOUND {
+        // Taylor series in t = θ² (truncated below 1e-16 relative: the next term is θ¹²/74724249600)
+        let t = th2;
+        1.0 / 12.0
+            + t * (1.0 / 720.0
+                + t * (1.0 / 30240.0
+                    + t * (1.0 / 1209600.0
+                        + t * (1.0 / 47900160.0 + t * (691.0 / 1307674368000.0)))))
     } else {
-        1.0 / th2 - (1.0 + th.cos()) / (2.0 * th * th.sin())
+        let th = th2.sqrt();
+        let (s, c) = th.sin_cos();
+        1.0 / th2 - (1.0 + c) / (2.0 * th * s)
     };
     let pxw = psi.cross(omega);
     omega - pxw * 0.5 + psi.cross(&pxw) * g
@@ -147,7 +173,7 @@ mod tests {
 
     #[test]
     fn exp_so3_is_nalgebra_s_rotation_on_both_sides_of_the_series_bound() {
-        for scale in [0.0, 1e-9, 3e-3, 9.9e-3, 1.01e-2, 0.3, 2.5] {
+        for scale in [0.0, 1e-9, 3e-3, 9.9e-3, 1.01e-2, 0.2999, 0.3001, 2.5] {
             let psi = Vector3::new(0.6, -0.48, 0.64) * scale;
             let r = Rotation3::from_scaled_axis(psi).into_inner();
             assert_relative_eq!(exp_so3(&psi), r, epsilon = 4e-16);
@@ -156,7 +182,7 @@ mod tests {
 
     #[test]
     fn small_angle_series_match() {
-        for th in [1e-6, 5e-5, 9.9e-3, 1.01e-2, 0.3] {
+        for th in [1e-6, 5e-5, 9.9e-3, 1.01e-2, 0.1, 0.2999, 0.3001, 1.2] {
             let psi = Vector3::new(0.6, 0.0, 0.8) * th;
             let w = Vector3::new(0.3, 0.2, -0.5);
             let z = dexp(&psi) * dexp_inv_apply(&psi, &w);
