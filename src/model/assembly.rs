@@ -319,24 +319,25 @@ impl std::fmt::Debug for WireModel {
 }
 
 /// The coordinates of one node that the model's tangents live in: the 6-vectors (δx, δθ) of the
-/// columns of `b`. The 3-D model has all six (M = 6, `b` = I); the planar model the two in-plane
-/// translations and the rotation about the normal (M = 3), and its tangents are the full ones
-/// projected, P·J·P with P = b·bᵀ.
+/// columns of a basis b. The 3-D model has all six (M = 6, b = I); the planar model the two
+/// in-plane translations and the rotation about the normal (M = 3), and its tangents are the full
+/// ones projected, P·J·P with P = b·bᵀ.
 #[derive(Debug, Clone, Copy)]
 struct TangentBasis<const M: usize> {
-    b: SMatrix<f64, 6, M>,
-    /// `b` is the identity (the 3-D model): tangents are copied, not projected.
+    /// P = b·bᵀ, the projection onto the model's coordinates.
+    p: Matrix6<f64>,
+    /// b is the identity (the 3-D model): tangents are copied, not projected.
     identity: bool,
-    /// Every column of `b` is ±1 in one row and zero elsewhere (a plane of motion spanned by
+    /// Every column of b is ±1 in one row and zero elsewhere (a plane of motion spanned by
     /// two coordinate axes): (row, sign) of each column, with which the projection
-    /// B·(Bᵀ·J)·Bᵀ is a scatter of J's entries, the same numbers without the products by zero.
+    /// P·J·P is a scatter of J's entries, the same numbers without the products by zero.
     selection: Option<[(usize, f64); M]>,
 }
 
 impl TangentBasis<6> {
     fn full() -> Self {
         TangentBasis {
-            b: SMatrix::identity(),
+            p: Matrix6::identity(),
             identity: true,
             selection: None,
         }
@@ -347,7 +348,7 @@ impl TangentBasis<3> {
     fn planar(p: &PlaneOfMotion) -> Self {
         let b = p.in_plane_basis();
         TangentBasis {
-            b,
+            p: b * b.transpose(),
             identity: false,
             selection: unit_column_selection(&b),
         }
@@ -355,7 +356,7 @@ impl TangentBasis<3> {
 }
 
 impl<const M: usize> TangentBasis<M> {
-    /// P·J·P for a one-node 6×6 tangent J in the full coordinates, P = b·bᵀ: the model's own
+    /// P·J·P for a one-node 6×6 tangent J in the full coordinates: the model's own
     /// rows and columns of J (J itself for the 3-D model).
     fn project(&self, j: &Matrix6<f64>) -> Matrix6<f64> {
         if self.identity {
@@ -371,8 +372,7 @@ impl<const M: usize> TangentBasis<M> {
             }
             return out;
         }
-        let p = self.b * self.b.transpose();
-        p * j * p
+        self.p * j * self.p
     }
 
     /// [`TangentBasis::project`] block by block on a two-node 12×12 tangent.
@@ -1764,7 +1764,8 @@ mod tests {
         let (a, b) = (fast.project_pair(&j), generic.project_pair(&j));
         assert!(b.amax() > 0.0);
         assert_eq!(a, b);
-        let p = generic.b * generic.b.transpose();
+        let b = plane.in_plane_basis();
+        let p = b * b.transpose();
         let blk: Matrix6<f64> = j.fixed_view::<6, 6>(0, 6).into();
         assert_eq!(fast.project(&blk), p * blk * p);
     }
